@@ -1,0 +1,35 @@
+"""The one decorator every compiled kernel uses, and where its cache lives.
+
+Kernels are compiled by Numba with ``cache=True``, so a second process loads machine
+code instead of compiling again. Numba invalidates a cached kernel only when its own
+source file changes, not when a kernel it calls (in another file) does; so the cache
+folder is keyed by a hash of every kernel source file, and any edit starts a clean one.
+The folder is ``$EXOARM_CACHE_DIR`` or ``~/.cache/exoarm``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+import numba
+
+_HERE = Path(__file__).parent
+_KERNEL_DIRS = ("model", "physics", "simulation")
+
+
+def _source_hash() -> str:
+    h = hashlib.sha256(numba.__version__.encode())
+    for sub in _KERNEL_DIRS:
+        for f in sorted((_HERE / sub).glob("*.py")):
+            h.update(f.name.encode())
+            h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+CACHE_DIR = Path(os.environ.get("EXOARM_CACHE_DIR", Path.home() / ".cache" / "exoarm"))
+numba.config.CACHE_DIR = str(CACHE_DIR / f"numba-{_source_hash()}")
+
+jit = numba.njit(cache=True, error_model="numpy", nogil=True)
+"""``numba.njit`` with on-disk caching, NumPy error semantics and no GIL."""

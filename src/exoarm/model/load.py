@@ -1,0 +1,104 @@
+"""Loading model files and applying ``--set PATH=VALUE`` overrides."""
+
+from __future__ import annotations
+
+import copy
+import tomllib
+from collections.abc import Mapping
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from exoarm.errors import ModelError
+from exoarm.model.params import Model
+from exoarm.model.schema import build_model
+
+
+def shipped_models() -> list[str]:
+    """Names of the model files shipped with exoarm (``models/*.toml``)."""
+    folder = resources.files("exoarm.model") / "models"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def _read(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
+    text_path = Path(name_or_path)
+    if str(name_or_path) in shipped_models():
+        res = resources.files("exoarm.model") / "models" / f"{name_or_path}.toml"
+        text, origin = res.read_text(encoding="utf-8"), f"{name_or_path}.toml"
+    elif text_path.is_file():
+        text, origin = text_path.read_text(encoding="utf-8"), str(text_path)
+    else:
+        raise ModelError(f"model {str(name_or_path)!r}: no such file and no shipped model "
+                         f"of that name (shipped: {', '.join(shipped_models())})")
+    try:
+        return tomllib.loads(text), origin
+    except tomllib.TOMLDecodeError as exc:
+        raise ModelError(f"{origin}: not valid TOML: {exc}") from None
+
+
+def load_model(name_or_path: str | Path = "paper2023",
+               overrides: Mapping[str, Any] | None = None) -> Model:
+    """Load, override and validate a model file.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A shipped model name (``"paper2023"``, ``"planar2"``) or a TOML file path.
+    overrides : mapping, optional
+        Field path to value, applied before validation (see :func:`apply_overrides`).
+
+    Returns
+    -------
+    Model
+    """
+    raw, origin = _read(name_or_path)
+    return build_model(apply_overrides(raw, overrides or {}), origin=origin)
+
+
+def apply_overrides(raw: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
+    """Return a deep copy of ``raw`` with dotted paths replaced.
+
+    Path parts are table keys, or 1-based indices into lists and arrays of tables
+    (``"cuffs.3.axis"``, ``"arm.friction.2"``). A missing key is created, so that
+    validation can reject it by name if it is unknown.
+    """
+    out = copy.deepcopy(dict(raw))
+    for path, value in overrides.items():
+        parts = path.split(".")
+        node: Any = out
+        for depth, part in enumerate(parts):
+            last = depth == len(parts) - 1
+            where = ".".join(parts[: depth + 1])
+            if isinstance(node, list):
+                if not part.isdigit() or not 1 <= int(part) <= len(node):
+                    raise ModelError(f"--set {path}: {where}: index must be 1..{len(node)}")
+                idx = int(part) - 1
+                if last:
+                    node[idx] = value
+                else:
+                    node = node[idx]
+            elif isinstance(node, dict):
+                if last:
+                    node[part] = value
+                else:
+                    node = node.setdefault(part, {})
+            else:
+                raise ModelError(f"--set {path}: {'.'.join(parts[:depth])} is a value, "
+                                 "not a table or list")
+    return out
+
+
+def parse_assignment(text: str) -> tuple[str, Any]:
+    """Parse one ``PATH=VALUE`` of ``--set``; VALUE is read as a TOML value.
+
+    A VALUE that is not valid TOML (``dynamics.variant=rigid-body``) is taken as a string.
+    """
+    if "=" not in text:
+        raise ModelError(f"--set {text!r}: expected PATH=VALUE")
+    path, value = (s.strip() for s in text.split("=", 1))
+    if not path:
+        raise ModelError(f"--set {text!r}: empty PATH")
+    try:
+        return path, tomllib.loads(f"v = {value}")["v"]
+    except tomllib.TOMLDecodeError:
+        return path, value

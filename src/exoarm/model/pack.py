@@ -1,0 +1,61 @@
+"""Packing a :class:`~exoarm.model.params.Model` into the flat parameter vector."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from exoarm.model import layout as L
+from exoarm.model.layout import CUFF_STRIDE, DH_STRIDE, MASS_STRIDE
+from exoarm.model.params import Model
+
+
+def pack(model: Model) -> np.ndarray:
+    """Return the model as a ``float64`` vector of length ``layout.SIZE``.
+
+    Parameters
+    ----------
+    model : Model
+        A validated model.
+
+    Returns
+    -------
+    numpy.ndarray
+        The packed parameters; unused slots are 0.
+    """
+    p = np.zeros(L.SIZE)
+    arm, mot, sc, so, ctl, dis = (model.arm, model.motors, model.scenario, model.solver,
+                                  model.controller, model.disturbance)
+    n = model.n_joints
+    p[L.N_JOINTS] = n
+    p[L.N_ROWS] = len(arm.dh)
+    p[L.N_CUFFS] = len(model.cuffs)
+    p[L.N_MASSES] = len(arm.masses)
+    p[L.VARIANT] = L.VARIANT_CODES[model.variant]
+    p[L.METHOD] = L.METHOD_CODES[so.method]
+    p[L.BEFORE_SWITCH] = L.BEFORE_SWITCH_CODES[sc.before_switch]
+    p[L.HAS_INDUCTANCE] = float(any(x > 0.0 for x in mot.La))
+    p[L.GRAVITY:L.GRAVITY + 3] = arm.gravity
+    for i, r in enumerate(arm.dh):
+        p[L.DH + DH_STRIDE * i: L.DH + DH_STRIDE * (i + 1)] = (
+            r.a, r.alpha, r.d, r.offset, 0.0 if r.fixed else 1.0,
+            np.cos(r.alpha), np.sin(r.alpha), np.cos(r.offset), np.sin(r.offset))
+    for i, m in enumerate(arm.masses):
+        p[L.MASSES + MASS_STRIDE * i: L.MASSES + MASS_STRIDE * (i + 1)] = (
+            m.link - 1, m.mass, *m.position)
+    for off, vec in ((L.LINK_INERTIA, arm.link_inertia), (L.MOTOR_INERTIA, arm.motor_inertia),
+                     (L.FRICTION, arm.friction), (L.KT, mot.kt), (L.KE, mot.ke),
+                     (L.RA, mot.Ra), (L.MU, mot.mu), (L.UMAX, mot.Umax), (L.LA, mot.La),
+                     (L.THETA_DS, sc.theta_ds), (L.OMEGA_DS, sc.omega_ds),
+                     (L.THETA0, sc.theta0), (L.OMEGA0, sc.omega0)):
+        p[off:off + n] = vec
+    for i, c in enumerate(model.cuffs):
+        p[L.CUFFS + CUFF_STRIDE * i: L.CUFFS + CUFF_STRIDE * (i + 1)] = (
+            c.link - 1, *c.position, *c.axis, c.joint - 1, c.lever, c.K, c.B, c.Fmax)
+    p[L.H1], p[L.H2], p[L.CA], p[L.CB], p[L.CC], p[L.P1], p[L.P2] = (
+        ctl.H1, ctl.H2, ctl.a, ctl.b, ctl.c, ctl.P1, ctl.P2)
+    p[L.D_AMP], p[L.D_FREQ], p[L.D_PHASE], p[L.D_OFFSET] = (
+        dis.amplitude, dis.frequency, dis.phase, dis.offset)
+    p[L.T_FINAL], p[L.T_SWITCH] = sc.T, sc.t_switch
+    p[L.RTOL], p[L.ATOL], p[L.DT] = so.rtol, so.atol, so.dt
+    p[L.SUBSTEPS], p[L.MAX_STEPS], p[L.REFINE] = so.substeps, so.max_steps, so.refine
+    return p

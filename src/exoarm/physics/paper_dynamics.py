@@ -1,0 +1,92 @@
+"""M, C and G of the paper's 4-DOF arm exactly as printed, Eq. (20) to (22).
+
+The printed off-diagonal inertias a23, a24, a34 lack constant terms that a Lagrangian
+gives (see the paper README, item 1); :mod:`~exoarm.physics.rigid_body` has them. The
+printed C is the Christoffel form of both, so only M differs between the variants.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from exoarm._jit import jit
+from exoarm.model import layout as L
+
+
+@jit
+def paper_parameters(p: np.ndarray) -> tuple:
+    """(a2, a3, a4, m2, m3, m4, g) read from the packed vector: m, kg, m/s^2."""
+    a2 = p[L.DH + L.DH_STRIDE * 1]
+    a3 = p[L.DH + L.DH_STRIDE * 2]
+    a4 = p[L.DH + L.DH_STRIDE * 3]
+    m2 = m3 = m4 = 0.0
+    for b in range(int(p[L.N_MASSES])):
+        base = L.MASSES + L.MASS_STRIDE * b
+        link = int(p[base])
+        if link == 1:
+            m2 += p[base + 1]
+        elif link == 2:
+            m3 += p[base + 1]
+        elif link == 3:
+            m4 += p[base + 1]
+    return a2, a3, a4, m2, m3, m4, -p[L.GRAVITY + 2]
+
+
+@jit
+def paper_terms(p: np.ndarray, cs: np.ndarray, w: np.ndarray, M: np.ndarray, C: np.ndarray,
+                G: np.ndarray, full: bool) -> None:
+    """Fill G (N m) of Eq. (22) and, if ``full``, M (kg m^2) and C (N m) of Eq. (20), (21).
+
+    ``cs`` holds (cos, sin) of each joint angle; ``w`` the joint speeds, rad/s.
+    """
+    a2, a3, a4, m2, m3, m4, g = paper_parameters(p)
+    c2, s2 = cs[1, 0], cs[1, 1]
+    c3, s3 = cs[2, 0], cs[2, 1]
+    c4, s4 = cs[3, 0], cs[3, 1]
+    s23, c23 = s2 * c3 + c2 * s3, c2 * c3 - s2 * s3
+    s34, c34 = s3 * c4 + c3 * s4, c3 * c4 - s3 * s4
+    s234, c234 = s23 * c4 + c23 * s4, c23 * c4 - s23 * s4
+    A2, B2 = a2 * s2, a2 * c2
+    A3, B3 = a3 * s23, a3 * c23
+    A4, B4 = a4 * s234, a4 * c234
+    SA, SB = A2 + A3 + A4, B2 + B3 + B4
+
+    G[0] = 0.0
+    G[1] = (m2 + m3 + m4) * g * A2 + (m3 + m4) * g * A3 + m4 * g * A4
+    G[2] = (m3 + m4) * g * A3 + m4 * g * A4
+    G[3] = m4 * g * A4
+    if not full:
+        return
+
+    for i in range(4):
+        for j in range(4):
+            M[i, j] = 0.0
+        M[i, i] = p[L.LINK_INERTIA + i] + p[L.MOTOR_INERTIA + i]
+    M[0, 0] += m2 * A2 ** 2 + m3 * (A2 + A3) ** 2 + m4 * SA ** 2
+    M[1, 1] += (m2 * a2 ** 2 + m3 * (a2 ** 2 + a3 ** 2 + 2 * a2 * a3 * c3)
+                + m4 * (a2 ** 2 + a3 ** 2 + a4 ** 2 + 2 * a2 * a3 * c3 + 2 * a2 * a4 * c34
+                        + 2 * a3 * a4 * c4))
+    M[2, 2] += m3 * a3 ** 2 + m4 * (a3 ** 2 + a4 ** 2 + 2 * a3 * a4 * c4)
+    M[3, 3] += m4 * a4 ** 2
+    a23 = m3 * a2 * a3 * c3 + m4 * (a2 * a3 * c3 + a2 * a4 * c34 + 2 * a3 * a4 * c4)
+    a24 = m4 * a2 * a4 * c34 + m4 * a3 * a4 * c4
+    a34 = m4 * a3 * a4 * c4
+    M[1, 2] += a23
+    M[2, 1] += a23
+    M[1, 3] += a24
+    M[3, 1] += a24
+    M[2, 3] += a34
+    M[3, 2] += a34
+
+    w1, w2, w3, w4 = w[0], w[1], w[2], w[3]
+    k23 = m3 * a2 * a3 * s3 + m4 * a2 * a3 * s3 + m4 * a2 * a4 * s34
+    k24 = m4 * a2 * a4 * s34 + m4 * a3 * a4 * s4
+    k34 = m4 * a3 * a4 * s4
+    e2 = m2 * A2 * B2 + m3 * (A2 + A3) * (B2 + B3) + m4 * SA * SB
+    e3 = m3 * (A2 + A3) * B3 + m4 * SA * (B3 + B4)
+    e4 = m4 * SA * B4
+    C[0] = 2 * e2 * w1 * w2 + 2 * e3 * w1 * w3 + 2 * e4 * w1 * w4
+    C[1] = (-k23 * (2 * w2 * w3 + w3 ** 2) - k24 * (2 * w2 * w4 + 2 * w3 * w4 + w4 ** 2)
+            - e2 * w1 ** 2)
+    C[2] = -k34 * (2 * w2 * w4 + 2 * w3 * w4 + w4 ** 2) - e3 * w1 ** 2 + k23 * w2 ** 2
+    C[3] = -e4 * w1 ** 2 + k24 * w2 ** 2 + 2 * k34 * w2 * w3 + k34 * w3 ** 2

@@ -1,0 +1,1 @@
+"""Integrators and the simulation entry points (single run and parallel batch)."""

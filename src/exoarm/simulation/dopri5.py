@@ -1,0 +1,191 @@
+"""Adaptive Dormand-Prince 5(4) with MATLAB ode45's error control, compiled.
+
+Solver contract (shared with :mod:`~exoarm.simulation.rk4`): integrate the closed loop
+from ``t0`` to ``t1`` in place on ``y``, call :func:`~exoarm.simulation.sampling.sample`
+at every grid time in ``(t0, t1]``, count work in ``cnt``, and return a status code
+(``sampling.OK`` or a failure, with the time and state index in ``info``).
+
+Error control as ode45 (R2023): ``err = h * max_i |(K E)_i| / max(|y_i|, |ynew_i|,
+atol/rtol)``, a step passes if ``err <= rtol``; the first rejection of a step shrinks h
+by ``max(0.1, 0.8 (rtol/err)^(1/5))``, later ones halve it; after a step that needed no
+retry h grows by ``min(5, 1 / (1.25 (err/rtol)^(1/5)))``; ``h <= 0.1 (t1 - t0)``; the
+initial step is ode45's, from ``f(t0, y0)``. Between steps the solution is the usual
+4th-order continuous extension (the same one ode45's ``ntrp45`` and SciPy's RK45 use).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from exoarm._jit import jit
+from exoarm.model import layout as L
+from exoarm.physics import system
+from exoarm.simulation import sampling as S
+
+C2, C3, C4, C5 = 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0
+A21 = 1.0 / 5.0
+A31, A32 = 3.0 / 40.0, 9.0 / 40.0
+A41, A42, A43 = 44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0
+A51, A52, A53, A54 = 19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0
+A61, A62, A63 = 9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0
+A64, A65 = 49.0 / 176.0, -5103.0 / 18656.0
+B1, B3, B4, B5, B6 = 35.0 / 384.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0
+E1, E3, E4 = 71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0
+E5, E6, E7 = -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0
+# Dense output: b_i(theta) = sum_m P[i, m] theta^(m+1) (Shampine 1986).
+P = np.array([
+    [1.0, -8048581381.0 / 2820520608.0, 8663915743.0 / 2820520608.0,
+     -12715105075.0 / 11282082432.0],
+    [0.0, 0.0, 0.0, 0.0],
+    [0.0, 131558114200.0 / 32700410799.0, -68118460800.0 / 10900136933.0,
+     87487479700.0 / 32700410799.0],
+    [0.0, -1754552775.0 / 470086768.0, 14199869525.0 / 1410260304.0,
+     -10690763975.0 / 1880347072.0],
+    [0.0, 127303824393.0 / 49829197408.0, -318862633887.0 / 49829197408.0,
+     701980252875.0 / 199316789632.0],
+    [0.0, -282668133.0 / 205662961.0, 2019193451.0 / 616988883.0,
+     -1453857185.0 / 822651844.0],
+    [0.0, 40617522.0 / 29380423.0, -110615467.0 / 29380423.0, 69997945.0 / 29380423.0],
+])
+POW = 1.0 / 5.0
+
+
+@jit
+def _interpolate(y: np.ndarray, K: np.ndarray, h: float, theta: float, out: np.ndarray) -> None:
+    """State at t + theta h from the step's stages (4th-order continuous extension)."""
+    th2 = theta * theta
+    th3 = th2 * theta
+    th4 = th3 * theta
+    for i in range(y.shape[0]):
+        s = 0.0
+        for st in range(7):
+            b = P[st, 0] * theta + P[st, 1] * th2 + P[st, 2] * th3 + P[st, 3] * th4
+            s += K[st, i] * b
+        out[i] = y[i] + h * s
+
+
+@jit
+def _stage(y: np.ndarray, K: np.ndarray, h: float, a: tuple, out: np.ndarray) -> None:
+    for i in range(y.shape[0]):
+        s = 0.0
+        for st in range(len(a)):
+            s += a[st] * K[st, i]
+        out[i] = y[i] + h * s
+
+
+@jit
+def dopri5(p: np.ndarray, ws: tuple, y: np.ndarray, t0: float, t1: float, store: bool,
+           Y_out: np.ndarray, O_out: np.ndarray, acc: np.ndarray, cnt: np.ndarray,
+           info: np.ndarray) -> int:
+    """Integrate from t0 to t1 (s) in place on y; see the module docstring."""
+    ny = y.shape[0]
+    rtol, atol = p[L.RTOL], p[L.ATOL]
+    threshold = atol / rtol
+    N = int(round(p[L.T_FINAL] / p[L.DT]))
+    T = p[L.T_FINAL]
+    refine = int(p[L.REFINE])
+    max_steps = int(p[L.MAX_STEPS])
+    K = np.empty((7, ny))
+    ynew = np.empty(ny)
+    ytmp = np.empty(ny)
+    scratch = np.empty(ny)
+
+    t = t0
+    hmax = 0.1 * abs(t1 - t0)
+    if not system.evaluate(t, y, p, ws, K[0]):
+        info[0], info[1] = t, -1.0
+        return S.NOT_POSITIVE_DEFINITE
+    cnt[S.CNT_NFEV] += 1
+    rh = 0.0
+    for i in range(ny):
+        rh = max(rh, abs(K[0, i]) / max(abs(y[i]), threshold))
+    rh /= 0.8 * rtol ** POW
+    absh = min(hmax, t1 - t0)
+    if absh * rh > 1.0:
+        absh = 1.0 / rh
+    done = False
+    steps = 0
+    while not done:
+        hmin = 16.0 * np.spacing(t)
+        absh = min(hmax, max(hmin, absh))
+        h = absh
+        if 1.1 * absh >= abs(t1 - t):
+            h = t1 - t
+            absh = abs(h)
+            done = True
+        nofailed = True
+        while True:
+            _stage(y, K, h, (A21,), ytmp)
+            system.evaluate(t + C2 * h, ytmp, p, ws, K[1])
+            _stage(y, K, h, (A31, A32), ytmp)
+            system.evaluate(t + C3 * h, ytmp, p, ws, K[2])
+            _stage(y, K, h, (A41, A42, A43), ytmp)
+            system.evaluate(t + C4 * h, ytmp, p, ws, K[3])
+            _stage(y, K, h, (A51, A52, A53, A54), ytmp)
+            system.evaluate(t + C5 * h, ytmp, p, ws, K[4])
+            _stage(y, K, h, (A61, A62, A63, A64, A65), ytmp)
+            system.evaluate(t + h, ytmp, p, ws, K[5])
+            _stage(y, K, h, (B1, 0.0, B3, B4, B5, B6), ynew)
+            tnew = t1 if done else t + h
+            ok = system.evaluate(tnew, ynew, p, ws, K[6])
+            cnt[S.CNT_NFEV] += 6
+            err = 0.0
+            for i in range(ny):
+                e = (E1 * K[0, i] + E3 * K[2, i] + E4 * K[3, i] + E5 * K[4, i]
+                     + E6 * K[5, i] + E7 * K[6, i])
+                sc = max(max(abs(y[i]), abs(ynew[i])), threshold)
+                err = max(err, abs(e) / sc)
+            err *= absh
+            if not math.isfinite(err):
+                err = math.inf
+            if err > rtol or not ok:
+                cnt[S.CNT_NREJECT] += 1
+                if absh <= hmin:
+                    info[0], info[1] = t, float(max(S.bad_state(ynew), 0))
+                    return S.BLOWUP if S.bad_state(ynew) >= 0 else S.STEP_TOO_SMALL
+                if nofailed:
+                    nofailed = False
+                    if math.isinf(err):
+                        absh = max(hmin, 0.1 * absh)
+                    else:
+                        absh = max(hmin, absh * max(0.1, 0.8 * (rtol / err) ** POW))
+                else:
+                    absh = max(hmin, 0.5 * absh)
+                h = absh
+                done = False
+            else:
+                break
+        cnt[S.CNT_NACCEPT] += 1
+        steps += 1
+        bad = S.bad_state(ynew)
+        if bad >= 0:
+            info[0], info[1] = tnew, float(bad)
+            return S.BLOWUP
+        # outputs: the 1 kHz grid, then (optionally) ode45's own refined points
+        k = cnt[S.CNT_NEXT]
+        while k <= N:
+            tk = T * k / N
+            if tk > tnew + 1e-12 * max(1.0, abs(tnew)):
+                break
+            _interpolate(y, K, h, (tk - t) / h, ytmp)
+            S.sample(tk, ytmp, p, ws, scratch, k, store, Y_out, O_out, acc)
+            k += 1
+        cnt[S.CNT_NEXT] = k
+        if refine > 0:
+            for r in range(1, refine):
+                _interpolate(y, K, h, r / refine, ytmp)
+                S.accumulate_refined(t + h * r / refine, ytmp, p, ws, scratch, acc)
+            S.accumulate_refined(tnew, ynew, p, ws, scratch, acc)
+        if nofailed:
+            temp = 1.25 * (err / rtol) ** POW
+            absh = absh / temp if temp > 0.2 else 5.0 * absh
+        t = tnew
+        for i in range(ny):
+            y[i] = ynew[i]
+            K[0, i] = K[6, i]
+        if steps >= max_steps and not done:
+            info[0], info[1] = t, -1.0
+            return S.TOO_MANY_STEPS
+    return S.OK

@@ -1,0 +1,69 @@
+"""One trajectory, and a parallel batch of them, over packed parameter vectors.
+
+:func:`integrate` samples t = 0, then runs the chosen integrator over stage 1
+``[0, t_switch]`` (if any) and stage 2 ``[t_switch, T]``, restarting the step-size
+control at the switch, where the motor law changes discontinuously.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from exoarm._jit import jit
+from exoarm.model import layout as L
+from exoarm.physics import system
+from exoarm.simulation import sampling as S
+from exoarm.simulation.dopri5 import dopri5
+from exoarm.simulation.rk4 import rk4
+
+
+@jit
+def _segment(p: np.ndarray, ws: tuple, y: np.ndarray, t0: float, t1: float, store: bool,
+             Y_out: np.ndarray, O_out: np.ndarray, acc: np.ndarray, cnt: np.ndarray,
+             info: np.ndarray) -> int:
+    if p[L.METHOD] == 0.0:
+        return dopri5(p, ws, y, t0, t1, store, Y_out, O_out, acc, cnt, info)
+    return rk4(p, ws, y, t0, t1, store, Y_out, O_out, acc, cnt, info)
+
+
+@jit
+def integrate(p: np.ndarray, store: bool, Y_out: np.ndarray, O_out: np.ndarray,
+              acc: np.ndarray, cnt: np.ndarray, info: np.ndarray) -> int:
+    """Simulate one parameter vector; returns a ``sampling`` status code.
+
+    Parameters
+    ----------
+    p : numpy.ndarray
+        Packed parameters.
+    store : bool
+        Write states and outputs of every grid sample into Y_out and O_out.
+    Y_out, O_out : numpy.ndarray
+        (N + 1, state size) and (N + 1, output width) when ``store``; else unused.
+    acc, cnt, info : numpy.ndarray
+        Metric sums (``ACC_SIZE``), work counters (``CNT_SIZE``, int64) and failure
+        time / state index (2), all zeroed by the caller.
+    """
+    ws = system.new_workspace()
+    y = system.initial_state(p)
+    scratch = np.empty(y.shape[0])
+    S.sample(0.0, y, p, ws, scratch, 0, store, Y_out, O_out, acc)
+    cnt[S.CNT_NFEV] += 1
+    cnt[S.CNT_NEXT] = 1
+    if p[L.REFINE] > 0.0:
+        S.accumulate_refined(0.0, y, p, ws, scratch, acc)
+    t_sw, T = p[L.T_SWITCH], p[L.T_FINAL]
+    if t_sw > 0.0:
+        status = _segment(p, ws, y, 0.0, t_sw, store, Y_out, O_out, acc, cnt, info)
+        if status != S.OK:
+            return status
+    return _segment(p, ws, y, t_sw, T, store, Y_out, O_out, acc, cnt, info)
+
+
+@numba.njit(cache=True, parallel=True, error_model="numpy")
+def integrate_batch(P: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
+                    status: np.ndarray) -> None:
+    """Simulate every row of P in parallel (metrics only, nothing stored)."""
+    dummy = np.zeros((1, 1))
+    for b in numba.prange(P.shape[0]):
+        status[b] = integrate(P[b], False, dummy, dummy, acc[b], cnt[b], info[b])

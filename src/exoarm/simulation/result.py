@@ -1,0 +1,174 @@
+"""Result objects of :func:`exoarm.simulate` and :func:`exoarm.simulate_batch`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from exoarm.metrics import Metrics
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.figure import Figure
+
+    from exoarm.model.params import Model
+
+
+@dataclass(frozen=True)
+class SolverStats:
+    """Work counters and outcome of an integration (as SciPy's ``OdeResult``).
+
+    Attributes
+    ----------
+    method : str
+        Integrator used.
+    nfev : int
+        Right-hand-side evaluations (output sampling not counted).
+    naccept, nreject : int
+        Accepted and rejected steps.
+    status : int
+        0 on success; see :mod:`exoarm.simulation.sampling` for failure codes.
+    message : str
+        Human-readable outcome.
+    wall_time : float
+        Seconds spent in the compiled integrator.
+    """
+
+    method: str
+    nfev: int
+    naccept: int
+    nreject: int
+    status: int
+    message: str
+    wall_time: float
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """A simulated trajectory on the uniform output grid.
+
+    Arrays have one row per sample (``t``, s). Joint arrays have one column per joint,
+    cuff arrays one per cuff. Angles rad, speeds rad/s, forces N, torques N m,
+    voltages V, currents A.
+    """
+
+    model: Model = field(repr=False)
+    t: np.ndarray
+    theta: np.ndarray
+    omega: np.ndarray
+    current: np.ndarray | None
+    F_H: np.ndarray
+    F_ds: np.ndarray
+    F_ms: np.ndarray
+    e_F: np.ndarray
+    u_H: np.ndarray
+    u_E: np.ndarray
+    u_C: np.ndarray
+    U_s: np.ndarray
+    u_M: np.ndarray
+    metrics: Metrics
+    stats: SolverStats
+
+    @property
+    def theta_ds(self) -> np.ndarray:
+        """Desired joint angles, rad (constant over the run)."""
+        return np.array(self.model.scenario.theta_ds)
+
+    @property
+    def omega_ds(self) -> np.ndarray:
+        """Desired joint speeds, rad/s."""
+        return np.array(self.model.scenario.omega_ds)
+
+    def summary(self) -> dict[str, Any]:
+        """Metrics and solver counters as a JSON-ready dict."""
+        return {"model": self.model.name, "variant": self.model.variant,
+                "metrics": self.metrics.to_dict(),
+                "solver": {"method": self.stats.method, "rtol": self.model.solver.rtol,
+                           "atol": self.model.solver.atol, "nfev": self.stats.nfev,
+                           "naccept": self.stats.naccept, "nreject": self.stats.nreject,
+                           "status": self.stats.status, "message": self.stats.message},
+                "wall_time_s": self.stats.wall_time}
+
+    def to_pandas(self) -> pd.DataFrame:
+        """All sampled signals as a DataFrame indexed by time ``t`` (s).
+
+        Columns are ``theta_1``.. ``omega_1``.. (joints) and ``F_H_1``.. ``e_F_1``..
+        (cuffs), numbered from 1 as in the paper.
+        """
+        import pandas as pd
+
+        cols: dict[str, np.ndarray] = {}
+        joint = {"theta": self.theta, "omega": self.omega, "u_H": self.u_H, "u_E": self.u_E,
+                 "u_C": self.u_C, "U_s": self.U_s, "u_M": self.u_M}
+        if self.current is not None:
+            joint["I_a"] = self.current
+        for name, arr in joint.items():
+            for j in range(arr.shape[1]):
+                cols[f"{name}_{j + 1}"] = arr[:, j]
+        for name, arr in {"F_H": self.F_H, "F_ds": self.F_ds, "F_ms": self.F_ms,
+                          "e_F": self.e_F}.items():
+            for c in range(arr.shape[1]):
+                cols[f"{name}_{c + 1}"] = arr[:, c]
+        return pd.DataFrame(cols, index=pd.Index(self.t, name="t"))
+
+    def plot(self, kind: str = "angles", ax: Any = None) -> Figure:
+        """Plot one of the paper's figures: ``"angles"`` (Fig. 3), ``"velocities"``
+        (Fig. 4) or ``"forces"`` (Fig. 5). Returns the matplotlib Figure."""
+        from exoarm.figures import plot_result
+
+        return plot_result(self, kind, ax=ax)
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """Metrics of many runs from :func:`exoarm.simulate_batch` (no trajectories).
+
+    Attributes
+    ----------
+    overrides : list of dict
+        The field overrides of each run.
+    rms_eF : numpy.ndarray
+        (runs, cuffs) RMS force errors, N; +inf for a failed run.
+    rms_eF_all : numpy.ndarray
+        (runs,) RMS over all cuffs, N.
+    rms_theta_error, final_error, peak_error : numpy.ndarray
+        (runs, joints), rad.
+    status : numpy.ndarray
+        (runs,) status codes, 0 = success.
+    messages : list of str
+        Outcome of each run.
+    nfev : numpy.ndarray
+        (runs,) right-hand-side evaluations.
+    wall_time : float
+        Seconds for the whole batch in the compiled kernel.
+    """
+
+    overrides: list[dict[str, Any]]
+    rms_eF: np.ndarray
+    rms_eF_all: np.ndarray
+    rms_theta_error: np.ndarray
+    final_error: np.ndarray
+    peak_error: np.ndarray
+    status: np.ndarray
+    messages: list[str]
+    nfev: np.ndarray
+    wall_time: float
+
+    def __len__(self) -> int:
+        return len(self.overrides)
+
+    def to_pandas(self) -> pd.DataFrame:
+        """One row per run: its overrides, metrics (cuffs and joints from 1), status."""
+        import pandas as pd
+
+        df = pd.DataFrame(self.overrides)
+        for c in range(self.rms_eF.shape[1]):
+            df[f"rms_eF{c + 1}"] = self.rms_eF[:, c]
+        df["rms_eF_all"] = self.rms_eF_all
+        for j in range(self.final_error.shape[1]):
+            df[f"final_error_{j + 1}"] = self.final_error[:, j]
+        df["status"] = self.status
+        df["nfev"] = self.nfev
+        return df

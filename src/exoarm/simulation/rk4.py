@@ -1,0 +1,69 @@
+"""Classical fixed-step Runge-Kutta 4, compiled; same contract as :mod:`.dopri5`.
+
+Each output interval ``dt`` is crossed in ``solver.substeps`` equal steps, and a
+segment boundary inside an interval (the stage switch) is stepped to exactly.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from exoarm._jit import jit
+from exoarm.model import layout as L
+from exoarm.physics import system
+from exoarm.simulation import sampling as S
+
+
+@jit
+def rk4(p: np.ndarray, ws: tuple, y: np.ndarray, t0: float, t1: float, store: bool,
+        Y_out: np.ndarray, O_out: np.ndarray, acc: np.ndarray, cnt: np.ndarray,
+        info: np.ndarray) -> int:
+    """Integrate from t0 to t1 (s) in place on y with fixed RK4 steps."""
+    ny = y.shape[0]
+    N = int(round(p[L.T_FINAL] / p[L.DT]))
+    T = p[L.T_FINAL]
+    substeps = int(p[L.SUBSTEPS])
+    k1, k2, k3, k4 = np.empty(ny), np.empty(ny), np.empty(ny), np.empty(ny)
+    ytmp = np.empty(ny)
+    scratch = np.empty(ny)
+    t = t0
+    k = cnt[S.CNT_NEXT]
+    while t < t1 - 1e-12 * max(1.0, abs(t1)):
+        tk = T * k / N if k <= N else t1
+        target = min(tk, t1)
+        nsub = max(1, int(math.ceil(substeps * (target - t) / (T / N) - 1e-9)))
+        h = (target - t) / nsub
+        for _ in range(nsub):
+            ok = system.evaluate(t, y, p, ws, k1)
+            for i in range(ny):
+                ytmp[i] = y[i] + 0.5 * h * k1[i]
+            system.evaluate(t + 0.5 * h, ytmp, p, ws, k2)
+            for i in range(ny):
+                ytmp[i] = y[i] + 0.5 * h * k2[i]
+            system.evaluate(t + 0.5 * h, ytmp, p, ws, k3)
+            for i in range(ny):
+                ytmp[i] = y[i] + h * k3[i]
+            system.evaluate(t + h, ytmp, p, ws, k4)
+            for i in range(ny):
+                y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            cnt[S.CNT_NFEV] += 4
+            cnt[S.CNT_NACCEPT] += 1
+            t += h
+            if not ok:
+                info[0], info[1] = t, -1.0
+                return S.NOT_POSITIVE_DEFINITE
+            bad = S.bad_state(y)
+            if bad >= 0:
+                info[0], info[1] = t, float(bad)
+                return S.BLOWUP
+            if cnt[S.CNT_NACCEPT] >= int(p[L.MAX_STEPS]):
+                info[0], info[1] = t, -1.0
+                return S.TOO_MANY_STEPS
+        t = target
+        if k <= N and target == tk:
+            S.sample(tk, y, p, ws, scratch, k, store, Y_out, O_out, acc)
+            k += 1
+            cnt[S.CNT_NEXT] = k
+    return S.OK
