@@ -11,8 +11,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from exoarm.model.pack import pack
+from exoarm.model.schema import MAX_JOINTS
 from exoarm.physics import system
-from exoarm.physics.kinematics import joint_trig, link_frames
+from exoarm.physics.workspace import NF, W_C, W_G, W_M, W_O, W_R, W_SIZE, new_workspace
 
 if TYPE_CHECKING:
     from exoarm.model.params import Model
@@ -25,39 +26,43 @@ def _vec(x: Any, n: int, name: str) -> np.ndarray:
     return a
 
 
+def _state(model: Model, q: Any, qd: Any) -> np.ndarray:
+    n = model.n_joints
+    return np.concatenate([_vec(q, n, "q"), _vec(qd, n, "qd"), np.zeros(n)])
+
+
+def _mass(w: np.ndarray, n: int) -> np.ndarray:
+    return w[W_M:W_M + MAX_JOINTS * MAX_JOINTS].reshape(MAX_JOINTS, MAX_JOINTS)[:n, :n].copy()
+
+
 def dynamics_terms(model: Model, q: Any, qd: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """M(q) (kg m^2), C(q, qd) (N m) and G(q) (N m) of the model's dynamics variant."""
     n = model.n_joints
-    p = pack(model)
-    ws = system.new_workspace()
-    system.dynamics(p, _vec(q, n, "q"), _vec(qd, n, "qd"), ws, True)
-    return ws[2][:n, :n].copy(), ws[3][:n].copy(), ws[4][:n].copy()
+    w = new_workspace()
+    system.dynamics(pack(model), _state(model, q, qd), w, system.FULL)
+    return _mass(w, n), w[W_C:W_C + n].copy(), w[W_G:W_G + n].copy()
 
 
 def mass_matrices(model: Model, qs: Any) -> list[np.ndarray]:
     """M(q) (kg m^2) at each configuration of ``qs``, packing the model once."""
     n = model.n_joints
     p = pack(model)
-    ws = system.new_workspace()
-    zero = np.zeros(n)
+    w = new_workspace()
     out = []
     for q in qs:
-        system.dynamics(p, _vec(q, n, "q"), zero, ws, True)
-        out.append(ws[2][:n, :n].copy())
+        system.dynamics(p, _state(model, q, np.zeros(n)), w, system.FULL)
+        out.append(_mass(w, n))
     return out
 
 
 def link_transforms(model: Model, q: Any) -> np.ndarray:
     """4 x 4 homogeneous transforms of frames 0..n in the base frame, Eq. (2)."""
     n = model.n_joints
-    R = np.zeros((n + 1, 3, 3))
-    o = np.zeros((n + 1, 3))
-    cs = np.zeros((n, 2))
-    joint_trig(_vec(q, n, "q"), n, cs)
-    link_frames(pack(model), cs, R, o)
+    w = new_workspace()
+    system.dynamics(pack(model), _state(model, q, np.zeros(n)), w, system.OUTPUTS)
     T = np.zeros((n + 1, 4, 4))
-    T[:, :3, :3] = R
-    T[:, :3, 3] = o
+    T[:, :3, :3] = w[W_R:W_R + 9 * NF].reshape(NF, 3, 3)[:n + 1]
+    T[:, :3, 3] = w[W_O:W_O + 3 * NF].reshape(NF, 3)[:n + 1]
     T[:, 3, 3] = 1.0
     return T
 
@@ -84,11 +89,11 @@ def cuff_jacobians(model: Model, q: Any) -> tuple[np.ndarray, np.ndarray]:
 def rhs_function(model: Model) -> Callable[[float, np.ndarray], np.ndarray]:
     """The closed-loop right-hand side as ``f(t, y)``, e.g. for ``scipy.integrate``."""
     p = pack(model)
-    ws = system.new_workspace()
+    w = np.zeros(W_SIZE)
 
     def f(t: float, y: np.ndarray) -> np.ndarray:
         dy = np.empty_like(y, dtype=float)
-        system.evaluate(float(t), np.ascontiguousarray(y, dtype=float), p, ws, dy)
+        system.evaluate(float(t), np.ascontiguousarray(y, dtype=float), p, w, dy)
         return dy
 
     return f

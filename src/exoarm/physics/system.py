@@ -1,8 +1,9 @@
 """The closed loop of Eq. (3): arm, wearer, controller and motors in one right-hand side.
 
 State ``y = [theta (n), omega (n), I_a (n, only if some L_a > 0)]``. Every quantity the
-figures and metrics need is left in the workspace by :func:`evaluate`, so sampling an
-output costs one more call and no second implementation.
+figures and metrics need is left in the workspace by :func:`outputs`, which
+:func:`evaluate` calls, so sampling an output costs one call and no second
+implementation.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import numpy as np
 
 from exoarm._jit import jit
 from exoarm.model import layout as L
-from exoarm.model.schema import MAX_CUFFS, MAX_JOINTS
+from exoarm.model.schema import MAX_JOINTS
 from exoarm.physics.controller import (
     control_torque,
     desired_force,
@@ -36,10 +37,23 @@ from exoarm.physics.motor import (
 )
 from exoarm.physics.paper_dynamics import paper_terms
 from exoarm.physics.rigid_body import rigid_body_terms
-
-# Columns of the per-cuff and per-joint output blocks in the workspace.
-CUFF_FH, CUFF_FDS, CUFF_FMS, CUFF_EF = 0, 1, 2, 3
-JOINT_UH, JOINT_UE, JOINT_UC, JOINT_US, JOINT_UM, JOINT_TAU = 0, 1, 2, 3, 4, 5
+from exoarm.physics.workspace import (
+    CUFF_EF,
+    CUFF_FDS,
+    CUFF_FH,
+    CUFF_FMS,
+    JOINT_TAU,
+    JOINT_UC,
+    JOINT_UE,
+    JOINT_UH,
+    JOINT_UM,
+    JOINT_US,
+    W_C,
+    W_CUFF,
+    W_G,
+    W_JNT,
+    W_M,
+)
 
 
 @jit
@@ -60,106 +74,110 @@ def initial_state(p: np.ndarray) -> np.ndarray:
     return y
 
 
-@jit
-def new_workspace() -> tuple:
-    """Scratch arrays for one trajectory: frames, M, C, G, cuff and joint outputs."""
-    return (np.zeros((MAX_JOINTS + 1, 3, 3)), np.zeros((MAX_JOINTS + 1, 3)),
-            np.zeros((MAX_JOINTS, MAX_JOINTS)), np.zeros(MAX_JOINTS), np.zeros(MAX_JOINTS),
-            np.zeros((2 * MAX_JOINTS, 3)), np.zeros((MAX_CUFFS, 4)), np.zeros((MAX_JOINTS, 6)),
-            np.zeros((MAX_JOINTS, 2)))
+# How much of the loop :func:`outputs` evaluates.
+FORCES, OUTPUTS, FULL = 0, 1, 2
 
 
 @jit
-def dynamics(p: np.ndarray, q: np.ndarray, w: np.ndarray, ws: tuple, full: bool) -> None:
-    """Frames, then G (and with ``full`` M and C) of the model's variant, into ws."""
-    R, o, M, C, G, S, cs = ws[0], ws[1], ws[2], ws[3], ws[4], ws[5], ws[8]
-    joint_trig(q, int(p[L.N_JOINTS]), cs)
-    link_frames(p, cs, R, o)
-    if p[L.VARIANT] == 0.0:
-        paper_terms(p, cs, w, M, C, G, full)
+def dynamics(p: np.ndarray, y: np.ndarray, w: np.ndarray, level: int) -> None:
+    """Into w: G, the link frames (from ``OUTPUTS``) and M and C (at ``FULL``)."""
+    joint_trig(y, int(p[L.N_JOINTS]), w)
+    if p[L.VARIANT] == 0.0:  # closed form: frames are needed only for the cuff mapping
+        if level >= OUTPUTS:
+            link_frames(p, w)
+        paper_terms(p, y, w, level == FULL)
     else:
-        rigid_body_terms(p, w, R, o, M, C, G, S, full)
+        link_frames(p, w)
+        rigid_body_terms(p, y, w, level == FULL)
 
 
 @jit
-def cholesky_solve(M: np.ndarray, b: np.ndarray, n: int) -> bool:
-    """Solve M x = b in place (b becomes x; M's lower triangle becomes its factor).
+def cholesky_solve(w: np.ndarray, b: np.ndarray, off: int, n: int) -> bool:
+    """Solve M x = b[off:off + n] in place for the workspace's n x n inertia matrix M.
 
-    Returns False if M is not positive definite.
+    b's slots become x and M becomes its Cholesky factor. Returns False if M is not
+    positive definite.
     """
+    M, J = W_M, MAX_JOINTS
     for j in range(n):
-        s = M[j, j]
+        s = w[M + J * j + j]
         for k in range(j):
-            s -= M[j, k] * M[j, k]
+            s -= w[M + J * j + k] ** 2
         if not s > 0.0:
             return False
         d = math.sqrt(s)
-        M[j, j] = d
+        w[M + J * j + j] = d
+        inv = 1.0 / d
         for i in range(j + 1, n):
-            s = M[i, j]
+            s = w[M + J * i + j]
             for k in range(j):
-                s -= M[i, k] * M[j, k]
-            M[i, j] = s / d
+                s -= w[M + J * i + k] * w[M + J * j + k]
+            w[M + J * i + j] = s * inv
     for i in range(n):
-        s = b[i]
+        s = b[off + i]
         for k in range(i):
-            s -= M[i, k] * b[k]
-        b[i] = s / M[i, i]
+            s -= w[M + J * i + k] * b[off + k]
+        b[off + i] = s / w[M + J * i + i]
     for i in range(n - 1, -1, -1):
-        s = b[i]
+        s = b[off + i]
         for k in range(i + 1, n):
-            s -= M[k, i] * b[k]
-        b[i] = s / M[i, i]
+            s -= w[M + J * k + i] * b[off + k]
+        b[off + i] = s / w[M + J * i + i]
     return True
 
 
 @jit
-def outputs(t: float, y: np.ndarray, p: np.ndarray, ws: tuple, dy: np.ndarray,
-            full: bool) -> None:
-    """Every output of the loop at time t (s) and state y, into ws (see module doc).
+def outputs(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.ndarray,
+            level: int) -> None:
+    """The loop's outputs at time t (s) and state y, into the workspace w.
 
-    Leaves the generalized force M xi in ``ws[7][:, 5]`` and, with ``full``, M in ws;
-    dI_a/dt (if any) goes into dy.
+    ``FORCES``: the cuff forces only (Eq. 5, 6, 8 to 10), what the metrics need.
+    ``OUTPUTS``: also the joint torques (Eq. 7, 11 to 16). ``FULL``: also M, C and the
+    generalized force ``u_M + u_H - C - G - F`` (``JOINT_TAU``) that Eq. (3) needs.
+    dI_a/dt, if any, goes into dy.
     """
     n = int(p[L.N_JOINTS])
-    q = y[:n]
-    w = y[n:2 * n]
-    dynamics(p, q, w, ws, full)
-    R, o, M, C, G, cuff, jnt = ws[0], ws[1], ws[2], ws[3], ws[4], ws[6], ws[7]
+    dynamics(p, y, w, level)
     for j in range(n):
-        jnt[j, JOINT_UH] = 0.0
-        jnt[j, JOINT_UE] = 0.0
+        w[W_JNT + 6 * j + JOINT_UH] = 0.0
+        w[W_JNT + 6 * j + JOINT_UE] = 0.0
 
     F_d = disturbance(t, p[L.D_AMP], p[L.D_FREQ], p[L.D_PHASE], p[L.D_OFFSET])
     for c in range(int(p[L.N_CUFFS])):
         b = L.CUFFS + L.CUFF_STRIDE * c
         k = int(p[b]) + 1
         jc = int(p[b + 7])
-        th_err = p[L.THETA_DS + jc] - q[jc]
-        om_err = p[L.OMEGA_DS + jc] - w[jc]
+        th_err = p[L.THETA_DS + jc] - y[jc]
+        om_err = p[L.OMEGA_DS + jc] - y[n + jc]
         F_H = human_force(th_err, om_err, p[b + 9], p[b + 10], p[b + 8], p[b + 11])
-        F_ds = desired_force(th_err, om_err, G[jc], p[L.CA], p[L.CB], p[L.CC])
+        F_ds = desired_force(th_err, om_err, w[W_G + jc], p[L.CA], p[L.CB], p[L.CC])
         F_ms = measured_force(F_H, F_d, p[L.P1], p[L.P2])
         e_F = F_ds - F_ms
-        cuff[c, CUFF_FH], cuff[c, CUFF_FDS] = F_H, F_ds
-        cuff[c, CUFF_FMS], cuff[c, CUFF_EF] = F_ms, e_F
-        px, py, pz = point_on_link(R, o, k, p[b + 1], p[b + 2], p[b + 3])
-        dx, dy_, dz = direction_on_link(R, k, p[b + 4], p[b + 5], p[b + 6])
+        o = W_CUFF + 4 * c
+        w[o + CUFF_FH], w[o + CUFF_FDS], w[o + CUFF_FMS], w[o + CUFF_EF] = F_H, F_ds, F_ms, e_F
+        if level == FORCES:
+            continue
+        px, py, pz = point_on_link(w, k, p[b + 1], p[b + 2], p[b + 3])
+        dx, dy_, dz = direction_on_link(w, k, p[b + 4], p[b + 5], p[b + 6])
         for j in range(k):  # J^T R^0 e_axis: Eq. (7) and (11)
-            cx, cy, cz = jacobian_column(R, o, j, px, py, pz)
+            cx, cy, cz = jacobian_column(w, j, px, py, pz)
             lever = cx * dx + cy * dy_ + cz * dz
-            jnt[j, JOINT_UH] += F_H * lever
-            jnt[j, JOINT_UE] += e_F * lever
+            w[W_JNT + 6 * j + JOINT_UH] += F_H * lever
+            w[W_JNT + 6 * j + JOINT_UE] += e_F * lever
 
+    if level == FORCES:
+        return
     active = t >= p[L.T_SWITCH]
     shorted = p[L.BEFORE_SWITCH] != 0.0
     has_L = p[L.HAS_INDUCTANCE] != 0.0
     for j in range(n):
+        o = W_JNT + 6 * j
         kt, ke, Ra, mu = p[L.KT + j], p[L.KE + j], p[L.RA + j], p[L.MU + j]
+        omega = y[n + j]
         u_C = 0.0
         U = 0.0
         if active:
-            u_C = control_torque(jnt[j, JOINT_UE], p[L.THETA_DS + j] - q[j], p[L.H1], p[L.H2])
+            u_C = control_torque(w[o + JOINT_UE], p[L.THETA_DS + j] - y[j], p[L.H1], p[L.H2])
             U = motor_voltage(u_C, kt, Ra, mu, p[L.UMAX + j])
         powered = active or shorted
         if has_L:
@@ -167,30 +185,29 @@ def outputs(t: float, y: np.ndarray, p: np.ndarray, ws: tuple, dy: np.ndarray,
             cur = y[2 * n + j]
             if powered and La > 0.0:
                 u_M = current_torque(cur, kt, mu)
-                dy[2 * n + j] = current_rate(U, cur, w[j], ke, Ra, La, mu)
+                dy[2 * n + j] = current_rate(U, cur, omega, ke, Ra, La, mu)
             elif powered:
-                u_M = motor_torque(U, w[j], kt, ke, Ra, mu)
+                u_M = motor_torque(U, omega, kt, ke, Ra, mu)
                 dy[2 * n + j] = 0.0
             else:
                 u_M = 0.0
                 dy[2 * n + j] = 0.0
         else:
-            u_M = motor_torque(U, w[j], kt, ke, Ra, mu) if powered else 0.0
-        jnt[j, JOINT_UC], jnt[j, JOINT_US], jnt[j, JOINT_UM] = u_C, U, u_M
-        jnt[j, JOINT_TAU] = u_M + jnt[j, JOINT_UH] - C[j] - G[j] - p[L.FRICTION + j] * w[j]
+            u_M = motor_torque(U, omega, kt, ke, Ra, mu) if powered else 0.0
+        w[o + JOINT_UC], w[o + JOINT_US], w[o + JOINT_UM] = u_C, U, u_M
+        w[o + JOINT_TAU] = (u_M + w[o + JOINT_UH] - w[W_C + j] - w[W_G + j]
+                            - p[L.FRICTION + j] * omega)
 
 
 @jit
-def evaluate(t: float, y: np.ndarray, p: np.ndarray, ws: tuple, dy: np.ndarray) -> bool:
-    """Right-hand side dy/dt of the closed loop at time t (s), Eq. (3); outputs into ws.
+def evaluate(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.ndarray) -> bool:
+    """Right-hand side dy/dt of the closed loop at time t (s), Eq. (3); outputs into w.
 
     Returns False if the inertia matrix is not positive definite at this state.
     """
     n = int(p[L.N_JOINTS])
-    outputs(t, y, p, ws, dy, True)
-    tau = ws[7][:, JOINT_TAU]
-    ok = cholesky_solve(ws[2], tau, n)
+    outputs(t, y, p, w, dy, FULL)
     for j in range(n):
         dy[j] = y[n + j]
-        dy[n + j] = tau[j]
-    return ok
+        dy[n + j] = w[W_JNT + 6 * j + JOINT_TAU]
+    return cholesky_solve(w, dy, n, n)

@@ -53,30 +53,26 @@ POW = 1.0 / 5.0
 
 
 @jit
-def _interpolate(y: np.ndarray, K: np.ndarray, h: float, theta: float, out: np.ndarray) -> None:
+def _interpolate(y: np.ndarray, k1: np.ndarray, k3: np.ndarray, k4: np.ndarray,
+                 k5: np.ndarray, k6: np.ndarray, k7: np.ndarray, h: float, theta: float,
+                 out: np.ndarray) -> None:
     """State at t + theta h from the step's stages (4th-order continuous extension)."""
     th2 = theta * theta
     th3 = th2 * theta
     th4 = th3 * theta
+    b1 = P[0, 0] * theta + P[0, 1] * th2 + P[0, 2] * th3 + P[0, 3] * th4
+    b3 = P[2, 1] * th2 + P[2, 2] * th3 + P[2, 3] * th4
+    b4 = P[3, 1] * th2 + P[3, 2] * th3 + P[3, 3] * th4
+    b5 = P[4, 1] * th2 + P[4, 2] * th3 + P[4, 3] * th4
+    b6 = P[5, 1] * th2 + P[5, 2] * th3 + P[5, 3] * th4
+    b7 = P[6, 1] * th2 + P[6, 2] * th3 + P[6, 3] * th4
     for i in range(y.shape[0]):
-        s = 0.0
-        for st in range(7):
-            b = P[st, 0] * theta + P[st, 1] * th2 + P[st, 2] * th3 + P[st, 3] * th4
-            s += K[st, i] * b
-        out[i] = y[i] + h * s
+        out[i] = y[i] + h * (b1 * k1[i] + b3 * k3[i] + b4 * k4[i] + b5 * k5[i]
+                             + b6 * k6[i] + b7 * k7[i])
 
 
 @jit
-def _stage(y: np.ndarray, K: np.ndarray, h: float, a: tuple, out: np.ndarray) -> None:
-    for i in range(y.shape[0]):
-        s = 0.0
-        for st in range(len(a)):
-            s += a[st] * K[st, i]
-        out[i] = y[i] + h * s
-
-
-@jit
-def dopri5(p: np.ndarray, ws: tuple, y: np.ndarray, t0: float, t1: float, store: bool,
+def dopri5(p: np.ndarray, w: np.ndarray, y: np.ndarray, t0: float, t1: float, store: bool,
            Y_out: np.ndarray, O_out: np.ndarray, acc: np.ndarray, cnt: np.ndarray,
            info: np.ndarray) -> int:
     """Integrate from t0 to t1 (s) in place on y; see the module docstring."""
@@ -87,20 +83,21 @@ def dopri5(p: np.ndarray, ws: tuple, y: np.ndarray, t0: float, t1: float, store:
     T = p[L.T_FINAL]
     refine = int(p[L.REFINE])
     max_steps = int(p[L.MAX_STEPS])
-    K = np.empty((7, ny))
+    k1, k2, k3, k4 = np.empty(ny), np.empty(ny), np.empty(ny), np.empty(ny)
+    k5, k6, k7 = np.empty(ny), np.empty(ny), np.empty(ny)
     ynew = np.empty(ny)
     ytmp = np.empty(ny)
     scratch = np.empty(ny)
 
     t = t0
     hmax = 0.1 * abs(t1 - t0)
-    if not system.evaluate(t, y, p, ws, K[0]):
+    if not system.evaluate(t, y, p, w, k1):
         info[0], info[1] = t, -1.0
         return S.NOT_POSITIVE_DEFINITE
     cnt[S.CNT_NFEV] += 1
     rh = 0.0
     for i in range(ny):
-        rh = max(rh, abs(K[0, i]) / max(abs(y[i]), threshold))
+        rh = max(rh, abs(k1[i]) / max(abs(y[i]), threshold))
     rh /= 0.8 * rtol ** POW
     absh = min(hmax, t1 - t0)
     if absh * rh > 1.0:
@@ -117,24 +114,32 @@ def dopri5(p: np.ndarray, ws: tuple, y: np.ndarray, t0: float, t1: float, store:
             done = True
         nofailed = True
         while True:
-            _stage(y, K, h, (A21,), ytmp)
-            system.evaluate(t + C2 * h, ytmp, p, ws, K[1])
-            _stage(y, K, h, (A31, A32), ytmp)
-            system.evaluate(t + C3 * h, ytmp, p, ws, K[2])
-            _stage(y, K, h, (A41, A42, A43), ytmp)
-            system.evaluate(t + C4 * h, ytmp, p, ws, K[3])
-            _stage(y, K, h, (A51, A52, A53, A54), ytmp)
-            system.evaluate(t + C5 * h, ytmp, p, ws, K[4])
-            _stage(y, K, h, (A61, A62, A63, A64, A65), ytmp)
-            system.evaluate(t + h, ytmp, p, ws, K[5])
-            _stage(y, K, h, (B1, 0.0, B3, B4, B5, B6), ynew)
+            for i in range(ny):
+                ytmp[i] = y[i] + h * A21 * k1[i]
+            system.evaluate(t + C2 * h, ytmp, p, w, k2)
+            for i in range(ny):
+                ytmp[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i])
+            system.evaluate(t + C3 * h, ytmp, p, w, k3)
+            for i in range(ny):
+                ytmp[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i])
+            system.evaluate(t + C4 * h, ytmp, p, w, k4)
+            for i in range(ny):
+                ytmp[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
+            system.evaluate(t + C5 * h, ytmp, p, w, k5)
+            for i in range(ny):
+                ytmp[i] = y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i]
+                                      + A65 * k5[i])
+            system.evaluate(t + h, ytmp, p, w, k6)
+            for i in range(ny):
+                ynew[i] = y[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i]
+                                      + B6 * k6[i])
             tnew = t1 if done else t + h
-            ok = system.evaluate(tnew, ynew, p, ws, K[6])
+            ok = system.evaluate(tnew, ynew, p, w, k7)
             cnt[S.CNT_NFEV] += 6
             err = 0.0
             for i in range(ny):
-                e = (E1 * K[0, i] + E3 * K[2, i] + E4 * K[3, i] + E5 * K[4, i]
-                     + E6 * K[5, i] + E7 * K[6, i])
+                e = (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i]
+                     + E7 * k7[i])
                 sc = max(max(abs(y[i]), abs(ynew[i])), threshold)
                 err = max(err, abs(e) / sc)
             err *= absh
@@ -143,8 +148,9 @@ def dopri5(p: np.ndarray, ws: tuple, y: np.ndarray, t0: float, t1: float, store:
             if err > rtol or not ok:
                 cnt[S.CNT_NREJECT] += 1
                 if absh <= hmin:
-                    info[0], info[1] = t, float(max(S.bad_state(ynew), 0))
-                    return S.BLOWUP if S.bad_state(ynew) >= 0 else S.STEP_TOO_SMALL
+                    bad = S.bad_state(ynew)
+                    info[0], info[1] = t, float(max(bad, 0))
+                    return S.BLOWUP if bad >= 0 else S.STEP_TOO_SMALL
                 if nofailed:
                     nofailed = False
                     if math.isinf(err):
@@ -163,28 +169,28 @@ def dopri5(p: np.ndarray, ws: tuple, y: np.ndarray, t0: float, t1: float, store:
         if bad >= 0:
             info[0], info[1] = tnew, float(bad)
             return S.BLOWUP
-        # outputs: the 1 kHz grid, then (optionally) ode45's own refined points
+        # outputs: the grid, then (optionally) ode45's own refined points
         k = cnt[S.CNT_NEXT]
         while k <= N:
             tk = T * k / N
             if tk > tnew + 1e-12 * max(1.0, abs(tnew)):
                 break
-            _interpolate(y, K, h, (tk - t) / h, ytmp)
-            S.sample(tk, ytmp, p, ws, scratch, k, store, Y_out, O_out, acc)
+            _interpolate(y, k1, k3, k4, k5, k6, k7, h, (tk - t) / h, ytmp)
+            S.sample(tk, ytmp, p, w, scratch, k, store, Y_out, O_out, acc)
             k += 1
         cnt[S.CNT_NEXT] = k
         if refine > 0:
             for r in range(1, refine):
-                _interpolate(y, K, h, r / refine, ytmp)
-                S.accumulate_refined(t + h * r / refine, ytmp, p, ws, scratch, acc)
-            S.accumulate_refined(tnew, ynew, p, ws, scratch, acc)
+                _interpolate(y, k1, k3, k4, k5, k6, k7, h, r / refine, ytmp)
+                S.accumulate_refined(t + h * r / refine, ytmp, p, w, scratch, acc)
+            S.accumulate_refined(tnew, ynew, p, w, scratch, acc)
         if nofailed:
             temp = 1.25 * (err / rtol) ** POW
             absh = absh / temp if temp > 0.2 else 5.0 * absh
         t = tnew
         for i in range(ny):
             y[i] = ynew[i]
-            K[0, i] = K[6, i]
+            k1[i] = k7[i]
         if steps >= max_steps and not done:
             info[0], info[1] = t, -1.0
             return S.TOO_MANY_STEPS

@@ -13,18 +13,19 @@ import numpy as np
 from exoarm._jit import jit
 from exoarm.model import layout as L
 from exoarm.physics import system
+from exoarm.physics.workspace import new_workspace_jit
 from exoarm.simulation import sampling as S
 from exoarm.simulation.dopri5 import dopri5
 from exoarm.simulation.rk4 import rk4
 
 
 @jit
-def _segment(p: np.ndarray, ws: tuple, y: np.ndarray, t0: float, t1: float, store: bool,
+def _segment(p: np.ndarray, w: np.ndarray, y: np.ndarray, t0: float, t1: float, store: bool,
              Y_out: np.ndarray, O_out: np.ndarray, acc: np.ndarray, cnt: np.ndarray,
              info: np.ndarray) -> int:
     if p[L.METHOD] == 0.0:
-        return dopri5(p, ws, y, t0, t1, store, Y_out, O_out, acc, cnt, info)
-    return rk4(p, ws, y, t0, t1, store, Y_out, O_out, acc, cnt, info)
+        return dopri5(p, w, y, t0, t1, store, Y_out, O_out, acc, cnt, info)
+    return rk4(p, w, y, t0, t1, store, Y_out, O_out, acc, cnt, info)
 
 
 @jit
@@ -44,20 +45,20 @@ def integrate(p: np.ndarray, store: bool, Y_out: np.ndarray, O_out: np.ndarray,
         Metric sums (``ACC_SIZE``), work counters (``CNT_SIZE``, int64) and failure
         time / state index (2), all zeroed by the caller.
     """
-    ws = system.new_workspace()
+    w = new_workspace_jit()
     y = system.initial_state(p)
     scratch = np.empty(y.shape[0])
-    S.sample(0.0, y, p, ws, scratch, 0, store, Y_out, O_out, acc)
+    S.sample(0.0, y, p, w, scratch, 0, store, Y_out, O_out, acc)
     cnt[S.CNT_NFEV] += 1
     cnt[S.CNT_NEXT] = 1
     if p[L.REFINE] > 0.0:
-        S.accumulate_refined(0.0, y, p, ws, scratch, acc)
+        S.accumulate_refined(0.0, y, p, w, scratch, acc)
     t_sw, T = p[L.T_SWITCH], p[L.T_FINAL]
     if t_sw > 0.0:
-        status = _segment(p, ws, y, 0.0, t_sw, store, Y_out, O_out, acc, cnt, info)
+        status = _segment(p, w, y, 0.0, t_sw, store, Y_out, O_out, acc, cnt, info)
         if status != S.OK:
             return status
-    return _segment(p, ws, y, t_sw, T, store, Y_out, O_out, acc, cnt, info)
+    return _segment(p, w, y, t_sw, T, store, Y_out, O_out, acc, cnt, info)
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")

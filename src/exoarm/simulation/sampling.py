@@ -16,6 +16,7 @@ from exoarm._jit import jit
 from exoarm.model import layout as L
 from exoarm.model.schema import MAX_CUFFS, MAX_JOINTS
 from exoarm.physics import system
+from exoarm.physics.workspace import CUFF_EF, W_CUFF, W_JNT
 
 ACC_SUM_EF2 = 0                                  # sum of e_F^2 per cuff, N^2
 ACC_COUNT = ACC_SUM_EF2 + MAX_CUFFS              # number of grid samples
@@ -41,22 +42,21 @@ def output_width(p: np.ndarray) -> int:
 
 
 @jit
-def _accumulate(p: np.ndarray, y: np.ndarray, ws: tuple, acc: np.ndarray, base: int,
+def _accumulate(p: np.ndarray, w: np.ndarray, acc: np.ndarray, base: int,
                 count: int) -> None:
-    cuff = ws[6]
     for c in range(int(p[L.N_CUFFS])):
-        acc[base + c] += cuff[c, system.CUFF_EF] ** 2
+        acc[base + c] += w[W_CUFF + 4 * c + CUFF_EF] ** 2
     acc[count] += 1.0
 
 
 @jit
-def sample(t: float, y: np.ndarray, p: np.ndarray, ws: tuple, scratch: np.ndarray, k: int,
+def sample(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, scratch: np.ndarray, k: int,
            store: bool, Y_out: np.ndarray, O_out: np.ndarray, acc: np.ndarray) -> None:
     """Evaluate outputs at grid sample k (time t, state y), store them if asked, and
     add them to the metric sums."""
-    system.outputs(t, y, p, ws, scratch, False)
+    system.outputs(t, y, p, w, scratch, system.OUTPUTS if store else system.FORCES)
     n = int(p[L.N_JOINTS])
-    _accumulate(p, y, ws, acc, ACC_SUM_EF2, ACC_COUNT)
+    _accumulate(p, w, acc, ACC_SUM_EF2, ACC_COUNT)
     for j in range(n):
         e = p[L.THETA_DS + j] - y[j]
         acc[ACC_FINAL_ERR + j] = e
@@ -67,23 +67,22 @@ def sample(t: float, y: np.ndarray, p: np.ndarray, ws: tuple, scratch: np.ndarra
         for i in range(y.shape[0]):
             Y_out[k, i] = y[i]
         col = 0
-        cuff, jnt = ws[6], ws[7]
         for c in range(int(p[L.N_CUFFS])):
             for m in range(4):
-                O_out[k, col] = cuff[c, m]
+                O_out[k, col] = w[W_CUFF + 4 * c + m]
                 col += 1
         for j in range(n):
             for m in range(5):
-                O_out[k, col] = jnt[j, m]
+                O_out[k, col] = w[W_JNT + 6 * j + m]
                 col += 1
 
 
 @jit
-def accumulate_refined(t: float, y: np.ndarray, p: np.ndarray, ws: tuple,
+def accumulate_refined(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray,
                        scratch: np.ndarray, acc: np.ndarray) -> None:
     """Add e_F^2 at one of ode45's own output points (its ``Refine`` points)."""
-    system.outputs(t, y, p, ws, scratch, False)
-    _accumulate(p, y, ws, acc, ACC_REF_SUM_EF2, ACC_REF_COUNT)
+    system.outputs(t, y, p, w, scratch, system.FORCES)
+    _accumulate(p, w, acc, ACC_REF_SUM_EF2, ACC_REF_COUNT)
 
 
 @jit
