@@ -1,0 +1,110 @@
+"""The paper's figures from a :class:`~exoarm.simulation.result.SimulationResult`.
+
+Fig. 3: joint angles against the desired angles; Fig. 4: joint speeds against the desired
+speeds; Fig. 5: desired against measured interaction force at each cuff.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from exoarm.simulation.result import SimulationResult
+
+KINDS = ("angles", "velocities", "forces")
+FILES = {"angles": "fig3_joint_angles.png", "velocities": "fig4_joint_velocities.png",
+         "forces": "fig5_interaction_forces.png"}
+
+
+def _grid(count: int, ax: Any) -> tuple[Figure, np.ndarray]:
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    if ax is not None:
+        axes = np.atleast_1d(ax).ravel()
+        if axes.size < count:
+            raise ValueError(f"plot needs {count} axes, got {axes.size}")
+        return axes[0].figure, axes
+    cols = 2 if count > 1 else 1
+    rows = int(np.ceil(count / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(10, 2.6 * rows + 0.6), sharex=True,
+                             squeeze=False)
+    for extra in axes.ravel()[count:]:
+        extra.set_visible(False)
+    return fig, axes.ravel()
+
+
+def plot_result(result: SimulationResult, kind: str = "angles", ax: Any = None) -> Figure:
+    """Draw one of the paper's figures.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    kind : {"angles", "velocities", "forces"}
+    ax : matplotlib Axes or array of them, optional
+        One per joint (angles, velocities) or per cuff (forces).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}")
+    t = result.t
+    if kind == "forces":
+        n = result.F_ds.shape[1]
+        fig, axes = _grid(n, ax)
+        for c in range(n):
+            a = axes[c]
+            a.plot(t, result.F_ds[:, c], color="tab:red", lw=1.2, label="desired $F_{ds}$")
+            a.plot(t, result.F_ms[:, c], color="tab:blue", lw=0.8, label="measured $F_{ms}$")
+            a.set_ylabel(f"link {result.model.cuffs[c].link} force (N)")
+            a.set_title(f"cuff {c + 1}: RMS($e_F$) = {result.metrics.rms_eF[c]:.3f} N",
+                        fontsize=9)
+        title = "Desired and measured interaction forces (paper Fig. 5)"
+    else:
+        n = result.theta.shape[1]
+        fig, axes = _grid(n, ax)
+        actual = result.theta if kind == "angles" else result.omega
+        desired = result.theta_ds if kind == "angles" else result.omega_ds
+        sym, unit = ((r"\theta", "rad") if kind == "angles" else (r"\omega", "rad/s"))
+        for j in range(n):
+            a = axes[j]
+            a.axhline(desired[j], color="tab:red", ls="--", lw=1.2,
+                      label=f"desired ${sym}_{{ds}}$")
+            a.plot(t, actual[:, j], color="tab:blue", lw=1.0, label=f"measured ${sym}$")
+            a.set_ylabel(f"${sym}_{j + 1}$ ({unit})")
+        title = ("Joint angles (paper Fig. 3)" if kind == "angles"
+                 else "Joint angular velocities (paper Fig. 4)")
+    for a in axes[:n]:
+        a.grid(True, alpha=0.3)
+    for a in axes[max(0, n - 2):n]:
+        a.set_xlabel("time t (s)")
+    axes[0].legend(loc="best", fontsize=8)
+    if ax is None:
+        m = result.model
+        fig.suptitle(f"{title}\n{m.name}, dynamics {m.variant}, {m.solver.method} "
+                     f"rtol {m.solver.rtol:g}", fontsize=10)
+        fig.tight_layout()
+    return fig
+
+
+def save_figures(result: SimulationResult, folder: Path, prefix: str = "") -> list[Path]:
+    """Write the three figures as PNG files into ``folder``; returns their paths."""
+    import matplotlib.pyplot as plt
+
+    paths = []
+    for kind in KINDS:
+        fig = plot_result(result, kind)
+        path = Path(folder) / f"{prefix}{FILES[kind]}"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths

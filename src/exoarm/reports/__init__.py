@@ -1,0 +1,1 @@
+"""Reports built from simulations: the paper reproduction (``exoarm reproduce``)."""
