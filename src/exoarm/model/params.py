@@ -229,7 +229,8 @@ class Scenario:
     T : float
         Final time, s.
     t_switch : float
-        Time the controller and motors start (stage 2), s; 0 means from the start.
+        Time the controller and motors start (stage 2), s; 0 means from the start,
+        T means never (a passive arm when ``before_switch`` is ``"open"``).
     before_switch : str
         What the motors do before ``t_switch``: ``"open"`` (no current, no torque) or
         ``"shorted"`` (zero voltage; back-EMF brakes the joints).

@@ -275,8 +275,8 @@ def build_model(raw: Mapping[str, Any], *, origin: str = "model",
     sc = ck.table(ck.require(raw, "scenario", ""), "scenario", SECTIONS["scenario"])
     T = ck.positive(ck.require(sc, "T", "scenario"), "scenario.T")
     t_switch = ck.nonnegative(sc.get("t_switch", 0.0), "scenario.t_switch")
-    if t_switch >= T:
-        raise ck.fail("scenario.t_switch", f"must be < scenario.T = {T:g}, got {t_switch:g}")
+    if t_switch > T:
+        raise ck.fail("scenario.t_switch", f"must be <= scenario.T = {T:g}, got {t_switch:g}")
     scenario = Scenario(
         theta_ds=ck.vector(ck.require(sc, "theta_ds", "scenario"), "scenario.theta_ds", n),
         omega_ds=ck.vector(sc.get("omega_ds", 0.0), "scenario.omega_ds", n),

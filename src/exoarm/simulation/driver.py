@@ -1,7 +1,7 @@
 """One trajectory, and a parallel batch of them, over packed parameter vectors.
 
 :func:`integrate` samples t = 0, then runs the chosen integrator over stage 1
-``[0, t_switch]`` (if any) and stage 2 ``[t_switch, T]``, restarting the step-size
+``[0, t_switch]`` (if any) and stage 2 ``[t_switch, T]`` (if any), restarting the step-size
 control at the switch, where the motor law changes discontinuously.
 """
 
@@ -56,7 +56,7 @@ def integrate(p: np.ndarray, store: bool, Y_out: np.ndarray, O_out: np.ndarray,
     t_sw, T = p[L.T_SWITCH], p[L.T_FINAL]
     if t_sw > 0.0:
         status = _segment(p, w, y, 0.0, t_sw, store, Y_out, O_out, acc, cnt, info)
-        if status != S.OK:
+        if status != S.OK or t_sw >= T:
             return status
     return _segment(p, w, y, t_sw, T, store, Y_out, O_out, acc, cnt, info)
 
