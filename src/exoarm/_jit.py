@@ -31,5 +31,11 @@ def _source_hash() -> str:
 CACHE_DIR = Path(os.environ.get("EXOARM_CACHE_DIR", Path.home() / ".cache" / "exoarm"))
 numba.config.CACHE_DIR = str(CACHE_DIR / f"numba-{_source_hash()}")
 
-jit = numba.njit(cache=True, error_model="numpy", nogil=True)
-"""``numba.njit`` with on-disk caching, NumPy error semantics and no GIL."""
+jit = numba.njit(cache=True, error_model="numpy", nogil=True, _nrt=False)
+"""``numba.njit`` for kernels that allocate nothing: on-disk caching, NumPy error
+semantics, no GIL, and no reference counting of array arguments (Numba's runtime would
+otherwise increment and decrement the count of every array passed to every call, which
+cost more than the physics itself)."""
+
+jit_alloc = numba.njit(cache=True, error_model="numpy", nogil=True)
+"""``numba.njit`` for the few kernels that create arrays (integrator set-up)."""

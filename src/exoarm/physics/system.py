@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from exoarm._jit import jit
+from exoarm._jit import jit, jit_alloc
 from exoarm.model import layout as L
 from exoarm.model.schema import MAX_JOINTS
 from exoarm.physics.controller import (
@@ -63,7 +63,7 @@ def state_size(p: np.ndarray) -> int:
     return 3 * n if p[L.HAS_INDUCTANCE] != 0.0 else 2 * n
 
 
-@jit
+@jit_alloc
 def initial_state(p: np.ndarray) -> np.ndarray:
     """State at t = 0 from scenario.theta0 and scenario.omega0 (currents 0)."""
     n = int(p[L.N_JOINTS])

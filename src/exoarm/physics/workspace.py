@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from exoarm._jit import jit
+from exoarm._jit import jit, jit_alloc
 from exoarm.model.schema import MAX_CUFFS, MAX_JOINTS
 
 NF = MAX_JOINTS + 1                     # frames 0..n
@@ -34,7 +34,7 @@ def new_workspace() -> np.ndarray:
     return np.zeros(W_SIZE)
 
 
-new_workspace_jit = jit(new_workspace)
+new_workspace_jit = jit_alloc(new_workspace)
 
 
 @jit

@@ -72,10 +72,13 @@ def _interpolate(y: np.ndarray, k1: np.ndarray, k3: np.ndarray, k4: np.ndarray,
 
 
 @jit
-def dopri5(p: np.ndarray, w: np.ndarray, y: np.ndarray, t0: float, t1: float, store: bool,
-           Y_out: np.ndarray, O_out: np.ndarray, acc: np.ndarray, cnt: np.ndarray,
-           info: np.ndarray) -> int:
-    """Integrate from t0 to t1 (s) in place on y; see the module docstring."""
+def dopri5(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: float,
+           t1: float, store: bool, Y_out: np.ndarray, acc: np.ndarray,
+           cnt: np.ndarray, info: np.ndarray) -> int:
+    """Integrate from t0 to t1 (s) in place on y; see the module docstring.
+
+    ``buf`` is scratch of shape (>= 10, len(y)) for the stages.
+    """
     ny = y.shape[0]
     rtol, atol = p[L.RTOL], p[L.ATOL]
     threshold = atol / rtol
@@ -83,11 +86,8 @@ def dopri5(p: np.ndarray, w: np.ndarray, y: np.ndarray, t0: float, t1: float, st
     T = p[L.T_FINAL]
     refine = int(p[L.REFINE])
     max_steps = int(p[L.MAX_STEPS])
-    k1, k2, k3, k4 = np.empty(ny), np.empty(ny), np.empty(ny), np.empty(ny)
-    k5, k6, k7 = np.empty(ny), np.empty(ny), np.empty(ny)
-    ynew = np.empty(ny)
-    ytmp = np.empty(ny)
-    scratch = np.empty(ny)
+    k1, k2, k3, k4, k5, k6, k7 = buf[0], buf[1], buf[2], buf[3], buf[4], buf[5], buf[6]
+    ynew, ytmp, scratch = buf[7], buf[8], buf[9]
 
     t = t0
     hmax = 0.1 * abs(t1 - t0)
@@ -176,7 +176,7 @@ def dopri5(p: np.ndarray, w: np.ndarray, y: np.ndarray, t0: float, t1: float, st
             if tk > tnew + 1e-12 * max(1.0, abs(tnew)):
                 break
             _interpolate(y, k1, k3, k4, k5, k6, k7, h, (tk - t) / h, ytmp)
-            S.sample(tk, ytmp, p, w, scratch, k, store, Y_out, O_out, acc)
+            S.sample(tk, ytmp, p, w, scratch, k, store, Y_out, acc)
             k += 1
         cnt[S.CNT_NEXT] = k
         if refine > 0:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from exoarm._jit import jit
+from exoarm._jit import jit, jit_alloc
 from exoarm.model import layout as L
 from exoarm.physics import system
 from exoarm.physics.workspace import new_workspace_jit
@@ -20,16 +20,16 @@ from exoarm.simulation.rk4 import rk4
 
 
 @jit
-def _segment(p: np.ndarray, w: np.ndarray, y: np.ndarray, t0: float, t1: float, store: bool,
-             Y_out: np.ndarray, O_out: np.ndarray, acc: np.ndarray, cnt: np.ndarray,
-             info: np.ndarray) -> int:
+def _segment(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: float,
+             t1: float, store: bool, Y_out: np.ndarray, acc: np.ndarray,
+             cnt: np.ndarray, info: np.ndarray) -> int:
     if p[L.METHOD] == 0.0:
-        return dopri5(p, w, y, t0, t1, store, Y_out, O_out, acc, cnt, info)
-    return rk4(p, w, y, t0, t1, store, Y_out, O_out, acc, cnt, info)
+        return dopri5(p, w, buf, y, t0, t1, store, Y_out, acc, cnt, info)
+    return rk4(p, w, buf, y, t0, t1, store, Y_out, acc, cnt, info)
 
 
-@jit
-def integrate(p: np.ndarray, store: bool, Y_out: np.ndarray, O_out: np.ndarray,
+@jit_alloc
+def integrate(p: np.ndarray, store: bool, Y_out: np.ndarray,
               acc: np.ndarray, cnt: np.ndarray, info: np.ndarray) -> int:
     """Simulate one parameter vector; returns a ``sampling`` status code.
 
@@ -38,27 +38,28 @@ def integrate(p: np.ndarray, store: bool, Y_out: np.ndarray, O_out: np.ndarray,
     p : numpy.ndarray
         Packed parameters.
     store : bool
-        Write states and outputs of every grid sample into Y_out and O_out.
-    Y_out, O_out : numpy.ndarray
-        (N + 1, state size) and (N + 1, output width) when ``store``; else unused.
+        Write the state of every grid sample into Y_out.
+    Y_out : numpy.ndarray
+        (N + 1, state size) when ``store``; else unused.
     acc, cnt, info : numpy.ndarray
         Metric sums (``ACC_SIZE``), work counters (``CNT_SIZE``, int64) and failure
         time / state index (2), all zeroed by the caller.
     """
     w = new_workspace_jit()
     y = system.initial_state(p)
-    scratch = np.empty(y.shape[0])
-    S.sample(0.0, y, p, w, scratch, 0, store, Y_out, O_out, acc)
+    buf = np.empty((10, y.shape[0]))
+    scratch = buf[9]
+    S.sample(0.0, y, p, w, scratch, 0, store, Y_out, acc)
     cnt[S.CNT_NFEV] += 1
     cnt[S.CNT_NEXT] = 1
     if p[L.REFINE] > 0.0:
         S.accumulate_refined(0.0, y, p, w, scratch, acc)
     t_sw, T = p[L.T_SWITCH], p[L.T_FINAL]
     if t_sw > 0.0:
-        status = _segment(p, w, y, 0.0, t_sw, store, Y_out, O_out, acc, cnt, info)
+        status = _segment(p, w, buf, y, 0.0, t_sw, store, Y_out, acc, cnt, info)
         if status != S.OK or t_sw >= T:
             return status
-    return _segment(p, w, y, t_sw, T, store, Y_out, O_out, acc, cnt, info)
+    return _segment(p, w, buf, y, t_sw, T, store, Y_out, acc, cnt, info)
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
@@ -67,4 +68,4 @@ def integrate_batch(P: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.nd
     """Simulate every row of P in parallel (metrics only, nothing stored)."""
     dummy = np.zeros((1, 1))
     for b in numba.prange(P.shape[0]):
-        status[b] = integrate(P[b], False, dummy, dummy, acc[b], cnt[b], info[b])
+        status[b] = integrate(P[b], False, dummy, acc[b], cnt[b], info[b])

@@ -51,25 +51,48 @@ class SimulationResult:
 
     Arrays have one row per sample (``t``, s). Joint arrays have one column per joint,
     cuff arrays one per cuff. Angles rad, speeds rad/s, forces N, torques N m,
-    voltages V, currents A.
+    voltages V, currents A. The metrics were accumulated during the integration; the
+    force and torque signals are computed from the stored states on first access.
     """
 
     model: Model = field(repr=False)
     t: np.ndarray
-    theta: np.ndarray
-    omega: np.ndarray
-    current: np.ndarray | None
-    F_H: np.ndarray
-    F_ds: np.ndarray
-    F_ms: np.ndarray
-    e_F: np.ndarray
-    u_H: np.ndarray
-    u_E: np.ndarray
-    u_C: np.ndarray
-    U_s: np.ndarray
-    u_M: np.ndarray
+    states: np.ndarray = field(repr=False)
     metrics: Metrics
     stats: SolverStats
+    _signals: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def theta(self) -> np.ndarray:
+        """Joint angles, rad."""
+        return self.states[:, :self.model.n_joints]
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Joint speeds, rad/s."""
+        n = self.model.n_joints
+        return self.states[:, n:2 * n]
+
+    @property
+    def current(self) -> np.ndarray | None:
+        """Armature currents, A (None when every L_a is 0)."""
+        n = self.model.n_joints
+        return self.states[:, 2 * n:] if self.states.shape[1] > 2 * n else None
+
+    def _signal(self, name: str) -> np.ndarray:
+        if not self._signals:
+            self._signals.update(_grid_signals(self))
+        return self._signals[name]
+
+    F_H = property(lambda self: self._signal("F_H"), doc="Wearer's cuff forces, N.")
+    F_ds = property(lambda self: self._signal("F_ds"), doc="Desired forces (Eq. 8), N.")
+    F_ms = property(lambda self: self._signal("F_ms"), doc="Measured forces (Eq. 10), N.")
+    e_F = property(lambda self: self._signal("e_F"), doc="Force errors (Eq. 9), N.")
+    u_H = property(lambda self: self._signal("u_H"), doc="Wearer's joint torques (Eq. 7), N m.")
+    u_E = property(lambda self: self._signal("u_E"), doc="Mapped force errors (Eq. 11), N m.")
+    u_C = property(lambda self: self._signal("u_C"), doc="Control torques (Eq. 12), N m.")
+    U_s = property(lambda self: self._signal("U_s"), doc="Motor voltages (Eq. 13), V.")
+    u_M = property(lambda self: self._signal("u_M"), doc="Motor torques (Eq. 14, 16), N m.")
 
     @property
     def theta_ds(self) -> np.ndarray:
@@ -119,6 +142,31 @@ class SimulationResult:
         from exoarm.figures import plot_result
 
         return plot_result(self, kind, ax=ax)
+
+
+def _grid_signals(result: SimulationResult) -> dict[str, np.ndarray]:
+    from exoarm.model.pack import pack
+    from exoarm.physics.workspace import new_workspace
+    from exoarm.simulation.sampling import grid_outputs, output_width
+
+    p = pack(result.model)
+    N = result.t.shape[0]
+    n, nc = result.model.n_joints, len(result.model.cuffs)
+    O = np.full((N, int(output_width(p))), np.nan)
+    ok = np.all(np.isfinite(result.states), axis=1)
+    rows = np.flatnonzero(ok)
+    O_ok = np.empty((rows.size, O.shape[1]))
+    grid_outputs(p, np.ascontiguousarray(result.t[rows]),
+                 np.ascontiguousarray(result.states[rows]), new_workspace(),
+                 np.empty(result.states.shape[1]), O_ok)
+    O[rows] = O_ok
+    cuff = O[:, :4 * nc].reshape(N, nc, 4)
+    jnt = O[:, 4 * nc:].reshape(N, n, 5)
+    names_c = ("F_H", "F_ds", "F_ms", "e_F")
+    names_j = ("u_H", "u_E", "u_C", "U_s", "u_M")
+    out = {k: cuff[:, :, i] for i, k in enumerate(names_c)}
+    out.update({k: jnt[:, :, i] for i, k in enumerate(names_j)})
+    return out
 
 
 @dataclass(frozen=True)

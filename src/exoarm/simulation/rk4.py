@@ -17,17 +17,18 @@ from exoarm.simulation import sampling as S
 
 
 @jit
-def rk4(p: np.ndarray, w: np.ndarray, y: np.ndarray, t0: float, t1: float, store: bool,
-        Y_out: np.ndarray, O_out: np.ndarray, acc: np.ndarray, cnt: np.ndarray,
+def rk4(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: float, t1: float,
+        store: bool, Y_out: np.ndarray, acc: np.ndarray, cnt: np.ndarray,
         info: np.ndarray) -> int:
-    """Integrate from t0 to t1 (s) in place on y with fixed RK4 steps."""
+    """Integrate from t0 to t1 (s) in place on y with fixed RK4 steps.
+
+    ``buf`` is scratch of shape (>= 6, len(y)).
+    """
     ny = y.shape[0]
     N = int(round(p[L.T_FINAL] / p[L.DT]))
     T = p[L.T_FINAL]
     substeps = int(p[L.SUBSTEPS])
-    k1, k2, k3, k4 = np.empty(ny), np.empty(ny), np.empty(ny), np.empty(ny)
-    ytmp = np.empty(ny)
-    scratch = np.empty(ny)
+    k1, k2, k3, k4, ytmp, scratch = buf[0], buf[1], buf[2], buf[3], buf[4], buf[5]
     t = t0
     k = cnt[S.CNT_NEXT]
     while t < t1 - 1e-12 * max(1.0, abs(t1)):
@@ -63,7 +64,7 @@ def rk4(p: np.ndarray, w: np.ndarray, y: np.ndarray, t0: float, t1: float, store
                 return S.TOO_MANY_STEPS
         t = target
         if k <= N and target == tk:
-            S.sample(tk, y, p, w, scratch, k, store, Y_out, O_out, acc)
+            S.sample(tk, y, p, w, scratch, k, store, Y_out, acc)
             k += 1
             cnt[S.CNT_NEXT] = k
     return S.OK

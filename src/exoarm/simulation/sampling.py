@@ -1,8 +1,9 @@
-"""What an integrator does at each output time: evaluate, store, accumulate metrics.
+"""What an integrator does at each output time: accumulate metrics, store the state.
 
 Both integrators call :func:`sample` at every grid time ``k dt`` (and
 :func:`accumulate_refined` at ode45's own output points, when asked), so the metrics of
-a batch run are computed in the loop without storing trajectories.
+a batch run are computed in the loop without storing trajectories; the other signals
+of a stored run are computed afterwards, on demand, by :func:`grid_outputs`.
 
 The accumulator ``acc`` holds sums over samples; :mod:`exoarm.metrics` turns them into
 RMS values. Its layout is fixed by the offsets below.
@@ -51,10 +52,11 @@ def _accumulate(p: np.ndarray, w: np.ndarray, acc: np.ndarray, base: int,
 
 @jit
 def sample(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, scratch: np.ndarray, k: int,
-           store: bool, Y_out: np.ndarray, O_out: np.ndarray, acc: np.ndarray) -> None:
-    """Evaluate outputs at grid sample k (time t, state y), store them if asked, and
-    add them to the metric sums."""
-    system.outputs(t, y, p, w, scratch, system.OUTPUTS if store else system.FORCES)
+           store: bool, Y_out: np.ndarray, acc: np.ndarray) -> None:
+    """At grid sample k (time t, state y): add the cuff forces and joint errors to the
+    metric sums, and store the state if asked. The other signals are computed from the
+    stored states only when a user asks for them (:func:`grid_outputs`)."""
+    system.outputs(t, y, p, w, scratch, system.FORCES)
     n = int(p[L.N_JOINTS])
     _accumulate(p, w, acc, ACC_SUM_EF2, ACC_COUNT)
     for j in range(n):
@@ -66,6 +68,16 @@ def sample(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, scratch: np.nd
     if store:
         for i in range(y.shape[0]):
             Y_out[k, i] = y[i]
+
+
+@jit
+def grid_outputs(p: np.ndarray, t: np.ndarray, Y: np.ndarray, w: np.ndarray,
+                 scratch: np.ndarray, O_out: np.ndarray) -> None:
+    """Every output signal at the stored states: O_out[k] holds, per cuff, F_H, F_ds,
+    F_ms, e_F (N), then per joint u_H, u_E, u_C (N m), U_s (V), u_M (N m)."""
+    n = int(p[L.N_JOINTS])
+    for k in range(t.shape[0]):
+        system.outputs(t[k], Y[k], p, w, scratch, system.OUTPUTS)
         col = 0
         for c in range(int(p[L.N_CUFFS])):
             for m in range(4):

@@ -14,7 +14,7 @@ from exoarm.errors import SimulationError
 from exoarm.metrics import Metrics, metrics_from_sums
 from exoarm.model.pack import pack
 from exoarm.model.params import Model
-from exoarm.physics import system
+from exoarm.physics.system import state_size
 from exoarm.simulation import sampling as S
 from exoarm.simulation.driver import integrate, integrate_batch
 from exoarm.simulation.result import BatchResult, SimulationResult, SolverStats
@@ -68,30 +68,21 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
         model = model.with_overrides(overrides)
     p = pack(model)
     N = int(round(model.scenario.T / model.solver.dt))
-    ny = int(system.state_size(p))
+    ny = int(state_size(p))
     Y = np.full((N + 1, ny), np.nan)
-    O = np.full((N + 1, int(S.output_width(p))), np.nan)
     acc = np.zeros(S.ACC_SIZE)
     cnt = np.zeros(S.CNT_SIZE, dtype=np.int64)
     info = np.zeros(2)
     t0 = time.perf_counter()
-    status = int(integrate(p, True, Y, O, acc, cnt, info))
+    status = int(integrate(p, True, Y, acc, cnt, info))
     wall = time.perf_counter() - t0
     message = _message(model, status, info)
     if status != S.OK and check:
         raise SimulationError(f"{model.name}: {message}")
     n, nc = model.n_joints, len(model.cuffs)
-    cuff = O[:, :4 * nc].reshape(N + 1, nc, 4)
-    jnt = O[:, 4 * nc:].reshape(N + 1, n, 5)
     metrics = (metrics_from_sums(acc, n, nc) if status == S.OK else _failed_metrics(n, nc))
     return SimulationResult(
-        model=model, t=np.linspace(0.0, model.scenario.T, N + 1),
-        theta=Y[:, :n], omega=Y[:, n:2 * n], current=Y[:, 2 * n:] if ny > 2 * n else None,
-        F_H=cuff[:, :, system.CUFF_FH], F_ds=cuff[:, :, system.CUFF_FDS],
-        F_ms=cuff[:, :, system.CUFF_FMS], e_F=cuff[:, :, system.CUFF_EF],
-        u_H=jnt[:, :, system.JOINT_UH], u_E=jnt[:, :, system.JOINT_UE],
-        u_C=jnt[:, :, system.JOINT_UC], U_s=jnt[:, :, system.JOINT_US],
-        u_M=jnt[:, :, system.JOINT_UM], metrics=metrics,
+        model=model, t=np.linspace(0.0, model.scenario.T, N + 1), states=Y, metrics=metrics,
         stats=SolverStats(method=model.solver.method, nfev=int(cnt[S.CNT_NFEV]),
                           naccept=int(cnt[S.CNT_NACCEPT]), nreject=int(cnt[S.CNT_NREJECT]),
                           status=status, message=message, wall_time=wall))
