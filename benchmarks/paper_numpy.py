@@ -40,7 +40,6 @@ def make_rhs(H1=101.0, H2=343.0, axis3="z", lagrangian=False):
 
     def rhs(t, y):
         th, w = y[:4], y[4:]
-        s1, c1 = np.sin(th[0]), np.cos(th[0])
         s2, c2 = np.sin(th[1]), np.cos(th[1])
         s3, c3 = np.sin(th[2]), np.cos(th[2])
         s4, c4 = np.sin(th[3]), np.cos(th[3])

@@ -104,7 +104,8 @@ class _Checker:
     def _parse_pi(self, text: str, path: str) -> float:
         m = _PI_RE.match(text)
         if not m:
-            raise self.fail(path, f"expected a number or a multiple of pi like '-pi/2', got {text!r}")
+            raise self.fail(path, "expected a number or a multiple of pi like '-pi/2', "
+                            f"got {text!r}")
         coef = m.group(1).replace(" ", "")
         k = 1.0 if coef in ("", "+") else -1.0 if coef == "-" else float(coef)
         return k * math.pi / (float(m.group(2)) if m.group(2) else 1.0)

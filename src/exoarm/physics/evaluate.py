@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from exoarm.model.layout import T_SWITCH
 from exoarm.model.pack import pack
 from exoarm.model.schema import MAX_JOINTS
 from exoarm.physics import system
@@ -93,7 +94,8 @@ def rhs_function(model: Model) -> Callable[[float, np.ndarray], np.ndarray]:
 
     def f(t: float, y: np.ndarray) -> np.ndarray:
         dy = np.empty_like(y, dtype=float)
-        system.evaluate(float(t), np.ascontiguousarray(y, dtype=float), p, w, dy)
+        system.evaluate(float(t), np.ascontiguousarray(y, dtype=float), p, w, dy,
+                        float(t) >= p[T_SWITCH])
         return dy
 
     return f

@@ -128,8 +128,12 @@ def cholesky_solve(w: np.ndarray, b: np.ndarray, off: int, n: int) -> bool:
 
 @jit
 def outputs(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.ndarray,
-            level: int) -> None:
+            level: int, stage2: bool) -> None:
     """The loop's outputs at time t (s) and state y, into the workspace w.
+
+    ``stage2`` says whether the controller drives the motors (t >= t_switch); the
+    integrators pass the stage of the segment they are in, so that a step ending at the
+    switch sees the law of its own stage.
 
     ``FORCES``: the cuff forces only (Eq. 5, 6, 8 to 10), what the metrics need.
     ``OUTPUTS``: also the joint torques (Eq. 7, 11 to 16). ``FULL``: also M, C and the
@@ -167,7 +171,7 @@ def outputs(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.ndarra
 
     if level == FORCES:
         return
-    active = t >= p[L.T_SWITCH]
+    active = stage2
     shorted = p[L.BEFORE_SWITCH] != 0.0
     has_L = p[L.HAS_INDUCTANCE] != 0.0
     for j in range(n):
@@ -200,13 +204,15 @@ def outputs(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.ndarra
 
 
 @jit
-def evaluate(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.ndarray) -> bool:
+def evaluate(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.ndarray,
+             stage2: bool) -> bool:
     """Right-hand side dy/dt of the closed loop at time t (s), Eq. (3); outputs into w.
 
-    Returns False if the inertia matrix is not positive definite at this state.
+    ``stage2`` as in :func:`outputs`. Returns False if the inertia matrix is not
+    positive definite at this state.
     """
     n = int(p[L.N_JOINTS])
-    outputs(t, y, p, w, dy, FULL)
+    outputs(t, y, p, w, dy, FULL, stage2)
     for j in range(n):
         dy[j] = y[n + j]
         dy[n + j] = w[W_JNT + 6 * j + JOINT_TAU]

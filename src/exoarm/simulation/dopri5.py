@@ -3,7 +3,8 @@
 Solver contract (shared with :mod:`~exoarm.simulation.rk4`): integrate the closed loop
 from ``t0`` to ``t1`` in place on ``y``, call :func:`~exoarm.simulation.sampling.sample`
 at every grid time in ``(t0, t1]``, count work in ``cnt``, and return a status code
-(``sampling.OK`` or a failure, with the time and state index in ``info``).
+(``sampling.OK`` or a failure, with the time and state index in ``info``). ``stage2``
+is the stage of the segment (controller on or off), fixed over the segment.
 
 Error control as ode45 (R2023): ``err = h * max_i |(K E)_i| / max(|y_i|, |ynew_i|,
 atol/rtol)``, a step passes if ``err <= rtol``; the first rejection of a step shrinks h
@@ -74,7 +75,7 @@ def _interpolate(y: np.ndarray, k1: np.ndarray, k3: np.ndarray, k4: np.ndarray,
 @jit
 def dopri5(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: float,
            t1: float, store: bool, Y_out: np.ndarray, acc: np.ndarray,
-           cnt: np.ndarray, info: np.ndarray) -> int:
+           cnt: np.ndarray, info: np.ndarray, stage2: bool) -> int:
     """Integrate from t0 to t1 (s) in place on y; see the module docstring.
 
     ``buf`` is scratch of shape (>= 10, len(y)) for the stages.
@@ -91,7 +92,7 @@ def dopri5(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: flo
 
     t = t0
     hmax = 0.1 * abs(t1 - t0)
-    if not system.evaluate(t, y, p, w, k1):
+    if not system.evaluate(t, y, p, w, k1, stage2):
         info[0], info[1] = t, -1.0
         return S.NOT_POSITIVE_DEFINITE
     cnt[S.CNT_NFEV] += 1
@@ -116,25 +117,25 @@ def dopri5(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: flo
         while True:
             for i in range(ny):
                 ytmp[i] = y[i] + h * A21 * k1[i]
-            system.evaluate(t + C2 * h, ytmp, p, w, k2)
+            system.evaluate(t + C2 * h, ytmp, p, w, k2, stage2)
             for i in range(ny):
                 ytmp[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i])
-            system.evaluate(t + C3 * h, ytmp, p, w, k3)
+            system.evaluate(t + C3 * h, ytmp, p, w, k3, stage2)
             for i in range(ny):
                 ytmp[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i])
-            system.evaluate(t + C4 * h, ytmp, p, w, k4)
+            system.evaluate(t + C4 * h, ytmp, p, w, k4, stage2)
             for i in range(ny):
                 ytmp[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
-            system.evaluate(t + C5 * h, ytmp, p, w, k5)
+            system.evaluate(t + C5 * h, ytmp, p, w, k5, stage2)
             for i in range(ny):
                 ytmp[i] = y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i]
                                       + A65 * k5[i])
-            system.evaluate(t + h, ytmp, p, w, k6)
+            system.evaluate(t + h, ytmp, p, w, k6, stage2)
             for i in range(ny):
                 ynew[i] = y[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i]
                                       + B6 * k6[i])
             tnew = t1 if done else t + h
-            ok = system.evaluate(tnew, ynew, p, w, k7)
+            ok = system.evaluate(tnew, ynew, p, w, k7, stage2)
             cnt[S.CNT_NFEV] += 6
             err = 0.0
             for i in range(ny):

@@ -22,10 +22,10 @@ from exoarm.simulation.rk4 import rk4
 @jit
 def _segment(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: float,
              t1: float, store: bool, Y_out: np.ndarray, acc: np.ndarray,
-             cnt: np.ndarray, info: np.ndarray) -> int:
+             cnt: np.ndarray, info: np.ndarray, stage2: bool) -> int:
     if p[L.METHOD] == 0.0:
-        return dopri5(p, w, buf, y, t0, t1, store, Y_out, acc, cnt, info)
-    return rk4(p, w, buf, y, t0, t1, store, Y_out, acc, cnt, info)
+        return dopri5(p, w, buf, y, t0, t1, store, Y_out, acc, cnt, info, stage2)
+    return rk4(p, w, buf, y, t0, t1, store, Y_out, acc, cnt, info, stage2)
 
 
 @jit_alloc
@@ -56,10 +56,10 @@ def integrate(p: np.ndarray, store: bool, Y_out: np.ndarray,
         S.accumulate_refined(0.0, y, p, w, scratch, acc)
     t_sw, T = p[L.T_SWITCH], p[L.T_FINAL]
     if t_sw > 0.0:
-        status = _segment(p, w, buf, y, 0.0, t_sw, store, Y_out, acc, cnt, info)
+        status = _segment(p, w, buf, y, 0.0, t_sw, store, Y_out, acc, cnt, info, False)
         if status != S.OK or t_sw >= T:
             return status
-    return _segment(p, w, buf, y, t_sw, T, store, Y_out, acc, cnt, info)
+    return _segment(p, w, buf, y, t_sw, T, store, Y_out, acc, cnt, info, True)
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")

@@ -19,7 +19,7 @@ from exoarm.simulation import sampling as S
 @jit
 def rk4(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: float, t1: float,
         store: bool, Y_out: np.ndarray, acc: np.ndarray, cnt: np.ndarray,
-        info: np.ndarray) -> int:
+        info: np.ndarray, stage2: bool) -> int:
     """Integrate from t0 to t1 (s) in place on y with fixed RK4 steps.
 
     ``buf`` is scratch of shape (>= 6, len(y)).
@@ -37,16 +37,16 @@ def rk4(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: float,
         nsub = max(1, int(math.ceil(substeps * (target - t) / (T / N) - 1e-9)))
         h = (target - t) / nsub
         for _ in range(nsub):
-            ok = system.evaluate(t, y, p, w, k1)
+            ok = system.evaluate(t, y, p, w, k1, stage2)
             for i in range(ny):
                 ytmp[i] = y[i] + 0.5 * h * k1[i]
-            system.evaluate(t + 0.5 * h, ytmp, p, w, k2)
+            system.evaluate(t + 0.5 * h, ytmp, p, w, k2, stage2)
             for i in range(ny):
                 ytmp[i] = y[i] + 0.5 * h * k2[i]
-            system.evaluate(t + 0.5 * h, ytmp, p, w, k3)
+            system.evaluate(t + 0.5 * h, ytmp, p, w, k3, stage2)
             for i in range(ny):
                 ytmp[i] = y[i] + h * k3[i]
-            system.evaluate(t + h, ytmp, p, w, k4)
+            system.evaluate(t + h, ytmp, p, w, k4, stage2)
             for i in range(ny):
                 y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             cnt[S.CNT_NFEV] += 4

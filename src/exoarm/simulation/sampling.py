@@ -56,7 +56,7 @@ def sample(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, scratch: np.nd
     """At grid sample k (time t, state y): add the cuff forces and joint errors to the
     metric sums, and store the state if asked. The other signals are computed from the
     stored states only when a user asks for them (:func:`grid_outputs`)."""
-    system.outputs(t, y, p, w, scratch, system.FORCES)
+    system.outputs(t, y, p, w, scratch, system.FORCES, t >= p[L.T_SWITCH])
     n = int(p[L.N_JOINTS])
     _accumulate(p, w, acc, ACC_SUM_EF2, ACC_COUNT)
     for j in range(n):
@@ -77,7 +77,7 @@ def grid_outputs(p: np.ndarray, t: np.ndarray, Y: np.ndarray, w: np.ndarray,
     F_ms, e_F (N), then per joint u_H, u_E, u_C (N m), U_s (V), u_M (N m)."""
     n = int(p[L.N_JOINTS])
     for k in range(t.shape[0]):
-        system.outputs(t[k], Y[k], p, w, scratch, system.OUTPUTS)
+        system.outputs(t[k], Y[k], p, w, scratch, system.OUTPUTS, t[k] >= p[L.T_SWITCH])
         col = 0
         for c in range(int(p[L.N_CUFFS])):
             for m in range(4):
@@ -93,7 +93,7 @@ def grid_outputs(p: np.ndarray, t: np.ndarray, Y: np.ndarray, w: np.ndarray,
 def accumulate_refined(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray,
                        scratch: np.ndarray, acc: np.ndarray) -> None:
     """Add e_F^2 at one of ode45's own output points (its ``Refine`` points)."""
-    system.outputs(t, y, p, w, scratch, system.FORCES)
+    system.outputs(t, y, p, w, scratch, system.FORCES, t >= p[L.T_SWITCH])
     _accumulate(p, w, acc, ACC_REF_SUM_EF2, ACC_REF_COUNT)
 
 

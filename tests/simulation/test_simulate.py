@@ -1,0 +1,124 @@
+"""Simulation entry points: the closed loop against an independent NumPy script of the
+paper, metrics, batches, motor variants, failures and result objects."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import exoarm
+from exoarm.errors import SimulationError
+from exoarm.metrics import rms
+from exoarm.physics.evaluate import rhs_function
+
+_spec = importlib.util.spec_from_file_location(
+    "paper_numpy", Path(__file__).parents[2] / "benchmarks" / "paper_numpy.py")
+paper_numpy = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(paper_numpy)
+
+
+@pytest.mark.parametrize(("axis3", "variant"), [("z", "paper"), ("y", "paper"),
+                                                 ("z", "rigid-body"), ("y", "rigid-body")])
+def test_rhs_matches_the_printed_equations(paper, rng, axis3, variant):
+    model = paper.with_overrides({"cuffs.3.axis": axis3, "dynamics.variant": variant})
+    ours = rhs_function(model)
+    ref = paper_numpy.make_rhs(axis3=axis3, lagrangian=variant == "rigid-body")
+    for _ in range(50):
+        y = np.concatenate([rng.uniform(-1, 1, 4), rng.uniform(-2, 2, 4)])
+        t = rng.uniform(0, 20)
+        np.testing.assert_allclose(ours(t, y), ref(t, y), rtol=1e-10, atol=1e-10)
+
+
+def test_trajectory_matches_the_scipy_script(paper):
+    model = paper.with_overrides({"solver.rtol": 1e-10, "solver.atol": 1e-12})
+    ours = exoarm.simulate(model)
+    ref = paper_numpy.simulate(rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(ours.theta, ref.y[:4].T, atol=1e-6)
+
+
+def test_metrics_accumulated_in_the_loop_equal_the_signals(paper):
+    r = exoarm.simulate(paper)
+    np.testing.assert_allclose(r.metrics.rms_eF, rms(r.e_F), rtol=1e-10)
+    np.testing.assert_allclose(r.metrics.final_error, r.theta_ds - r.theta[-1], atol=1e-14)
+    np.testing.assert_allclose(r.metrics.peak_error, np.max(np.abs(r.theta_ds - r.theta), 0))
+    assert r.metrics.n_samples == 20001
+    np.testing.assert_allclose(r.e_F, r.F_ds - r.F_ms)
+    np.testing.assert_allclose(r.F_ms, 0.01 * np.sin(100 * r.t)[:, None] - r.F_H, atol=1e-14)
+    assert np.all(np.abs(r.F_H) < np.array([c.Fmax for c in paper.cuffs]))
+    assert np.all(np.abs(r.U_s) < 12.0)
+
+
+def test_batch_equals_single_runs(paper):
+    gains = [(101.0, 343.0), (20.0, 450.0), (300.0, 10.0)]
+    batch = exoarm.simulate_batch(paper, [{"controller.H1": h1, "controller.H2": h2}
+                                          for h1, h2 in gains], workers=2)
+    assert len(batch) == 3 and np.all(batch.status == 0)
+    for i, (h1, h2) in enumerate(gains):
+        single = exoarm.simulate(paper, overrides={"controller.H1": h1, "controller.H2": h2})
+        np.testing.assert_allclose(batch.rms_eF[i], single.metrics.rms_eF, rtol=1e-12)
+        assert batch.nfev[i] == single.stats.nfev
+    columns = exoarm.simulate_batch(paper, {"controller.H1": [101.0, 20.0],
+                                            "controller.H2": [343.0, 450.0]})
+    np.testing.assert_allclose(columns.rms_eF, batch.rms_eF[:2], rtol=1e-12)
+    df = batch.to_pandas()
+    assert list(df["controller.H1"]) == [101.0, 20.0, 300.0] and "rms_eF4" in df
+
+
+def test_small_inductance_tends_to_the_static_motor(paper):
+    base = paper.with_overrides({"scenario.T": 2.0, "solver.rtol": 1e-8, "solver.atol": 1e-10})
+    static = exoarm.simulate(base)
+    err = []
+    for La in (1e-3, 1e-4):
+        r = exoarm.simulate(base.with_overrides({"motors.La": [La] * 4}))
+        assert r.current is not None and r.current.shape == (2001, 4)
+        err.append(np.max(np.abs(r.theta - static.theta)))
+    assert err[1] < err[0] and err[1] < 5e-3
+
+
+def test_motors_before_the_switch(paper):
+    common = {"scenario.t_switch": 1.0, "scenario.T": 2.0, "solver.rtol": 1e-8,
+              "solver.atol": 1e-10}
+    opened = exoarm.simulate(paper, overrides={**common, "scenario.before_switch": "open"})
+    shorted = exoarm.simulate(paper, overrides={**common, "scenario.before_switch": "shorted"})
+    before = opened.t < 1.0
+    assert np.all(opened.u_M[before] == 0.0) and np.all(opened.U_s[before] == 0.0)
+    brake = 250.0**2 * 0.001 * np.array([0.002, 0.003, 0.002, 0.001]) / 3.0
+    np.testing.assert_allclose(shorted.u_M[before], -brake * shorted.omega[before], atol=1e-12)
+    assert np.any(opened.u_M[~before] != 0.0)
+
+
+def test_blow_up_names_time_and_joint(paper):
+    bad = paper.with_overrides({"solver.method": "rk4", "solver.dt": 0.05, "solver.substeps": 1,
+                                "cuffs.4.K": 1e9, "cuffs.4.B": 1e7, "cuffs.4.Fmax": 1e6})
+    with pytest.raises(SimulationError, match=r"at t = [0-9.]+ s: .*joint \d"):
+        exoarm.simulate(bad)
+    partial = exoarm.simulate(bad, check=False)
+    assert partial.stats.status != 0 and np.isinf(partial.metrics.rms_eF_all)
+    batch = exoarm.simulate_batch(paper, [{}, {"solver.method": "rk4", "solver.dt": 0.05,
+                                               "solver.substeps": 1, "cuffs.4.K": 1e9,
+                                               "cuffs.4.B": 1e7, "cuffs.4.Fmax": 1e6}])
+    assert batch.status[0] == 0 and batch.status[1] != 0
+    assert np.isinf(batch.rms_eF[1]).all() and "joint" in batch.messages[1]
+
+
+def test_result_exports(paper):
+    r = exoarm.simulate(paper, overrides={"scenario.T": 1.0})
+    df = r.to_pandas()
+    assert df.shape[0] == 1001 and df.index.name == "t"
+    assert {"theta_1", "omega_4", "F_ds_4", "e_F_1", "u_M_2"} <= set(df.columns)
+    np.testing.assert_array_equal(df["theta_3"].to_numpy(), r.theta[:, 2])
+    fig = r.plot("forces")
+    assert len([a for a in fig.axes if a.get_visible()]) == 4
+    with pytest.raises(ValueError, match="kind must be one of"):
+        r.plot("nope")
+    s = r.summary()
+    assert s["solver"]["nfev"] == r.stats.nfev > 0 and len(s["metrics"]["rms_eF"]) == 4
+
+
+def test_planar_arm_reaches_its_target(planar):
+    r = exoarm.simulate(planar)
+    assert r.theta.shape == (10001, 2)
+    assert np.all(np.abs(r.metrics.final_error) < 0.05)

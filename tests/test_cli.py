@@ -1,0 +1,55 @@
+"""The command line, run as a user runs it: a subprocess, exit codes, files on disk."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+
+def run(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "exoarm.cli", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=600)
+
+
+def test_simulate_json_and_run_folder(tmp_path):
+    out = tmp_path / "run"
+    p = run("simulate", "paper2023", "--set", "controller.H1=120", "--set", "scenario.T=2",
+            "--out", str(out), "--json", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    summary = json.loads(p.stdout)
+    assert len(summary["metrics"]["rms_eF"]) == 4 and summary["solver"]["nfev"] > 0
+    assert summary["wall_time_s"] > 0
+    assert json.loads((out / "model.json").read_text())["controller"]["H1"] == 120
+    for name in ("fig3_joint_angles.png", "fig4_joint_velocities.png",
+                 "fig5_interaction_forces.png", "summary.json"):
+        assert (out / name).stat().st_size > 1000 or name == "summary.json"
+
+
+def test_bad_input_is_one_line_no_traceback_nothing_lost(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "keep.txt").write_text("earlier result")
+    for args, field in [(("--set", "cuffs.3.link=9"), "cuffs.3.link"),
+                        (("--set", "controller.H1=nan"), "controller.H1"),
+                        (("--set", "scenario.T=-1"), "scenario.T"),
+                        (("--set", "nonsense"), "nonsense")]:
+        p = run("simulate", *args, "--out", str(out), cwd=tmp_path)
+        assert p.returncode == 2
+        lines = p.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("exoarm: error:") and field in lines[0]
+        assert "Traceback" not in p.stderr
+    p = run("simulate", str(tmp_path / "missing.toml"), cwd=tmp_path)
+    assert p.returncode == 2 and "no such file" in p.stderr
+    assert (out / "keep.txt").read_text() == "earlier result"
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["run"]  # no temp folder left
+
+
+def test_simulate_replaces_a_previous_run_whole(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "stale.txt").write_text("old")
+    p = run("simulate", "planar2", "--set", "scenario.T=1", "--out", str(out), cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert not (out / "stale.txt").exists() and (out / "summary.json").exists()
