@@ -95,8 +95,9 @@ def dynamics(p: np.ndarray, y: np.ndarray, w: np.ndarray, level: int) -> None:
 def cholesky_solve(w: np.ndarray, b: np.ndarray, off: int, n: int) -> bool:
     """Solve M x = b[off:off + n] in place for the workspace's n x n inertia matrix M.
 
-    b's slots become x and M becomes its Cholesky factor. Returns False if M is not
-    positive definite.
+    b's slots become x and M's lower triangle its Cholesky factor L, with 1 / L_jj
+    stored on the diagonal (multiplications instead of divisions). Returns False if M
+    is not positive definite.
     """
     M, J = W_M, MAX_JOINTS
     for j in range(n):
@@ -105,9 +106,8 @@ def cholesky_solve(w: np.ndarray, b: np.ndarray, off: int, n: int) -> bool:
             s -= w[M + J * j + k] ** 2
         if not s > 0.0:
             return False
-        d = math.sqrt(s)
-        w[M + J * j + j] = d
-        inv = 1.0 / d
+        inv = 1.0 / math.sqrt(s)
+        w[M + J * j + j] = inv
         for i in range(j + 1, n):
             s = w[M + J * i + j]
             for k in range(j):
@@ -117,12 +117,12 @@ def cholesky_solve(w: np.ndarray, b: np.ndarray, off: int, n: int) -> bool:
         s = b[off + i]
         for k in range(i):
             s -= w[M + J * i + k] * b[off + k]
-        b[off + i] = s / w[M + J * i + i]
+        b[off + i] = s * w[M + J * i + i]
     for i in range(n - 1, -1, -1):
         s = b[off + i]
         for k in range(i + 1, n):
             s -= w[M + J * k + i] * b[off + k]
-        b[off + i] = s / w[M + J * i + i]
+        b[off + i] = s * w[M + J * i + i]
     return True
 
 

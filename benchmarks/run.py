@@ -1,0 +1,104 @@
+"""Speed of exoarm against the SciPy script a researcher would write, in one run.
+
+    make bench        (or: .venv/bin/python benchmarks/run.py [--quick])
+
+Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for both):
+
+(a) one exoarm simulation (states on the 1 kHz grid and the RMS metrics);
+(b) 500 simulations with different gains through ``exoarm.simulate_batch``;
+(c) the same single case through ``benchmarks/paper_numpy.py`` (NumPy + solve_ivp RK45,
+    t_eval on the 1 kHz grid);
+
+and prints each time with the ratio (c)/(a). Compilation is measured apart, in fresh
+processes: one with an empty kernel cache (compile) and one with the cache it left
+(load only).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).parent
+sys.path.insert(0, str(HERE))
+
+TOL = {"solver.rtol": 1e-6, "solver.atol": 1e-6}
+FIRST_CALL = (
+    "import time; t0 = time.perf_counter(); import exoarm; "
+    "m = exoarm.load_model('paper2023', {'solver.rtol': 1e-6, 'solver.atol': 1e-6}); "
+    "exoarm.simulate(m); exoarm.simulate_batch(m, [{}]); "
+    "print(time.perf_counter() - t0)"
+)
+
+
+def _first_call(cache: str) -> float:
+    env = {**os.environ, "EXOARM_CACHE_DIR": cache}
+    out = subprocess.run([sys.executable, "-c", FIRST_CALL], env=env, check=True,
+                         capture_output=True, text=True)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def _median(f, repeat: int) -> tuple[float, float]:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), min(times)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer repeats")
+    args = parser.parse_args()
+    rep = 3 if args.quick else 10
+
+    with tempfile.TemporaryDirectory() as cache:
+        cold = _first_call(cache)
+        warm = _first_call(cache)
+
+    import exoarm
+    import paper_numpy
+
+    model = exoarm.load_model("paper2023", TOL)
+    exoarm.simulate(model)  # load kernels (cached)
+    rng = np.random.default_rng(0)
+    gains = rng.uniform(1.0, 500.0, size=(500, 2))
+    overrides = {"controller.H1": gains[:, 0], "controller.H2": gains[:, 1]}
+    exoarm.simulate_batch(model, {k: v[:2] for k, v in overrides.items()})
+
+    a_med, a_min = _median(lambda: exoarm.simulate(model), rep * 3)
+    r = exoarm.simulate(model)
+    b_med, b_min = _median(lambda: exoarm.simulate_batch(model, overrides), max(1, rep // 3))
+    batch = exoarm.simulate_batch(model, overrides)
+    c_med, c_min = _median(lambda: paper_numpy.simulate(rtol=1e-6, atol=1e-6), max(1, rep // 3))
+    ref = paper_numpy.simulate(rtol=1e-6, atol=1e-6)
+
+    cores = os.cpu_count()
+    print(f"exoarm benchmark, {cores} cores, Python {sys.version.split()[0]}")
+    print(f"paper case, T = 20 s, rtol = atol = 1e-6, 1 kHz grid")
+    print(f"compile (fresh process, empty cache):   {cold:8.2f} s")
+    print(f"load    (fresh process, cached kernels): {warm:8.2f} s")
+    print(f"(a) exoarm single run:         median {1e3 * a_med:8.2f} ms  (min {1e3 * a_min:.2f}),"
+          f" {r.stats.nfev} evaluations")
+    print(f"(b) exoarm batch of 500 gains: median {b_med:8.3f} s   (min {b_min:.3f}), "
+          f"{int(batch.nfev.sum())} evaluations, {np.sum(batch.status != 0)} failed")
+    print(f"(c) SciPy solve_ivp + NumPy:   median {c_med:8.3f} s   (min {c_min:.3f}), "
+          f"{ref.nfev} evaluations")
+    print(f"ratio (c)/(a) = {c_med / a_med:.0f}   [target >= 200]")
+    print(f"targets: (a) <= 10 ms -> {'met' if a_med <= 0.010 else 'missed'}; "
+          f"(b) <= 2 s -> {'met' if b_med <= 2.0 else 'missed'}")
+    print(f"agreement: max |theta_exoarm - theta_scipy| = "
+          f"{np.max(np.abs(r.theta - ref.y[:4].T)):.2e} rad")
+
+
+if __name__ == "__main__":
+    main()
