@@ -84,7 +84,7 @@ def main() -> None:
 
     cores = os.cpu_count()
     print(f"exoarm benchmark, {cores} cores, Python {sys.version.split()[0]}")
-    print(f"paper case, T = 20 s, rtol = atol = 1e-6, 1 kHz grid")
+    print("paper case, T = 20 s, rtol = atol = 1e-6, 1 kHz grid")
     print(f"compile (fresh process, empty cache):   {cold:8.2f} s")
     print(f"load    (fresh process, cached kernels): {warm:8.2f} s")
     print(f"(a) exoarm single run:         median {1e3 * a_med:8.2f} ms  (min {1e3 * a_min:.2f}),"
