@@ -16,15 +16,19 @@ from pathlib import Path
 import numba
 
 _HERE = Path(__file__).parent
-_KERNEL_DIRS = ("model", "physics", "simulation")
+# Every file that defines compiled kernels or the constants they read.
+_KERNEL_FILES = ("_jit.py", "model/layout.py", "model/schema.py", "physics/controller.py",
+                 "physics/human.py", "physics/kinematics.py", "physics/motor.py",
+                 "physics/paper_dynamics.py", "physics/rigid_body.py", "physics/system.py",
+                 "physics/workspace.py", "simulation/dopri5.py", "simulation/driver.py",
+                 "simulation/rk4.py", "simulation/sampling.py")
 
 
 def _source_hash() -> str:
     h = hashlib.sha256(numba.__version__.encode())
-    for sub in _KERNEL_DIRS:
-        for f in sorted((_HERE / sub).glob("*.py")):
-            h.update(f.name.encode())
-            h.update(f.read_bytes())
+    for name in _KERNEL_FILES:
+        h.update(name.encode())
+        h.update((_HERE / name).read_bytes())
     return h.hexdigest()[:16]
 
 

@@ -1,4 +1,4 @@
-"""Command line: ``exoarm simulate`` and ``exoarm reproduce``.
+"""Command line: ``exoarm simulate``, ``exoarm optimize`` and ``exoarm reproduce``.
 
 Errors a user can cause print one line, ``exoarm: error: ...``, and exit with status 2;
 no traceback.
@@ -47,6 +47,62 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_optimize(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from exoarm.errors import ModelError
+    from exoarm.model.load import load_model
+    from exoarm.optimization.evaluator import Evaluator
+    from exoarm.optimization.objectives import parse_objective, parse_variables
+    from exoarm.optimization.plots import convergence_plot, landscape_plot
+    from exoarm.optimization.tune import tune
+    from exoarm.runfolder import run_folder, write_json
+
+    model = load_model(args.model, _overrides(args.set))
+    variables = parse_variables(args.vars)
+    objective = parse_objective(args.objective, len(model.cuffs))
+    for v in variables:  # every variable must be a numeric field the model accepts
+        for value in (v.low, v.high):
+            model.with_overrides({v.path: value})
+        node = model.source
+        for part in v.path.split("."):
+            node = node[int(part) - 1] if isinstance(node, list) else node.get(part)
+        if isinstance(node, bool) or not isinstance(node, int | float):
+            raise ModelError(f"--vars {v.path}: not a numeric field of the model")
+    if args.np < 2 or args.generations < 0:
+        raise ModelError("--np must be >= 2 and --generations >= 0")
+    result = tune(model, variables, objective, np_=args.np, generations=args.generations,
+                  seed=args.seed, store=args.store, workers=args.workers,
+                  progress=None if not args.quiet else (lambda line: None))
+    out = Path(args.out) if args.out else Path("runs") / f"optimize-{model.name}"
+    with run_folder(out) as tmp:
+        summary = {**result.summary(), "objective": objective.text, "np": args.np,
+                   "generations": args.generations, "seed": args.seed,
+                   "variables": {v.path: [v.low, v.high] for v in variables}}
+        write_json(tmp / "best.json", summary)
+        header = ",".join([v.path for v in variables] + ["objective"])
+        np.savetxt(tmp / "evaluations.csv", np.column_stack([result.X, result.F]),
+                   delimiter=",", header=header, comments="")
+        convergence_plot(result.best_per_generation, tmp / "convergence.png", objective.text)
+        if len(variables) == 2 and args.landscape > 0:
+            gx = np.linspace(variables[0].low, variables[0].high, args.landscape)
+            gy = np.linspace(variables[1].low, variables[1].high, args.landscape)
+            pts = np.array([(x, y) for y in gy for x in gx])
+            with Evaluator(model, variables, objective, args.workers) as ev:
+                vals = np.array([e.objective for e in ev.evaluate(pts)])
+            landscape_plot(variables, gx, gy, vals.reshape(len(gy), len(gx)), result.X,
+                           list(result.best.values()), tmp / "landscape.png", objective.text)
+    if args.json:
+        print(json.dumps(json.loads((out / "best.json").read_text()), indent=2))
+    else:
+        best = ", ".join(f"{k} = {v:.6g}" for k, v in result.best.items())
+        print(f"best {objective.text} = {result.best_objective:.6g} at {best} "
+              f"({result.evaluations} evaluations, {result.simulated} simulated now, "
+              f"{result.wall_time:.1f} s)")
+        print(f"wrote {out}/")
+    return 0
+
+
 def cmd_reproduce(args: argparse.Namespace) -> int:
     from exoarm.reports.reproduce import reproduce
 
@@ -67,6 +123,29 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", help="run folder (default runs/MODEL)")
     sim.add_argument("--json", action="store_true", help="print the summary as JSON")
     sim.set_defaults(func=cmd_simulate)
+    opt = sub.add_parser("optimize", help="tune model fields with BCMO by simulation")
+    opt.add_argument("model", nargs="?", default="paper2023",
+                     help="shipped model name or TOML path (default paper2023)")
+    opt.add_argument("--vars", required=True, metavar="PATH=LO:HI,...",
+                     help="fields to tune with bounds, e.g. controller.H1=1:500,controller.H2=1:500")
+    opt.add_argument("--np", type=int, default=50, help="population size NP (default 50)")
+    opt.add_argument("--generations", type=int, default=10, help="MaxGen (default 10)")
+    opt.add_argument("--objective", default="rms_eF4",
+                     help="rms_eF<k>, rms_eF_all, theta_error, final_error or a weighted sum "
+                          "like 0.5*rms_eF4+2*theta_error (default rms_eF4)")
+    opt.add_argument("--seed", type=int, default=0)
+    opt.add_argument("--store", metavar="RUN.sqlite",
+                     help="SQLite file of evaluations; rerunning the command resumes")
+    opt.add_argument("--workers", type=int, default=None,
+                     help="simulation processes (default all cores)")
+    opt.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                     help="fixed model overrides, as for simulate")
+    opt.add_argument("--landscape", type=int, default=25, metavar="N",
+                     help="for two variables, an N x N grid of the objective (0: none)")
+    opt.add_argument("--out", help="run folder (default runs/optimize-MODEL)")
+    opt.add_argument("--json", action="store_true", help="print the result as JSON")
+    opt.add_argument("--quiet", action="store_true", help="no progress lines")
+    opt.set_defaults(func=cmd_optimize)
     rep = sub.add_parser("reproduce", help="reproduce the paper under each reading")
     rep.add_argument("--out", default="runs/reproduce", help="run folder")
     rep.add_argument("--model", default="paper2023", help=argparse.SUPPRESS)

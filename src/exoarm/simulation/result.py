@@ -191,6 +191,8 @@ class BatchResult:
         (runs,) right-hand-side evaluations.
     wall_time : float
         Seconds for the whole batch in the compiled kernel.
+    metrics : list of Metrics
+        The full metrics of each run.
     """
 
     overrides: list[dict[str, Any]]
@@ -203,6 +205,7 @@ class BatchResult:
     messages: list[str]
     nfev: np.ndarray
     wall_time: float
+    metrics: list[Metrics] = field(repr=False, default_factory=list)
 
     def __len__(self) -> int:
         return len(self.overrides)

@@ -163,4 +163,4 @@ def simulate_batch(model: Model,
         final_error=np.array([m.final_error for m in mets]),
         peak_error=np.array([m.peak_error for m in mets]),
         status=status, messages=[_message(models[b], int(status[b]), info[b]) for b in range(B)],
-        nfev=cnt[:, S.CNT_NFEV].copy(), wall_time=wall)
+        nfev=cnt[:, S.CNT_NFEV].copy(), wall_time=wall, metrics=mets)

@@ -1,0 +1,104 @@
+"""Objectives of a tuning run, and the variables it tunes.
+
+Objective names (cuffs and joints numbered from 1):
+
+- ``rms_eF<k>``: RMS force error at cuff k, Eq. (19), N (the paper's is ``rms_eF4``);
+- ``rms_eF_all``: RMS force error over every cuff, N;
+- ``theta_error``: RMS of theta_ds - theta over every joint and sample, rad;
+- ``final_error``: largest |theta_ds - theta| at the final time, rad;
+- a weighted sum of these, written ``0.5*rms_eF4 + 2*theta_error``.
+
+A run that failed (blow-up, step-size collapse) scores +inf.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from exoarm.errors import ModelError
+
+_TERM = re.compile(r"^\s*(?:([0-9.eE+-]+)\s*\*\s*)?([A-Za-z_][A-Za-z0-9_]*)\s*$")
+
+
+@dataclass(frozen=True)
+class Objective:
+    """A weighted sum of named metrics; ``terms`` is ((weight, name), ...)."""
+
+    text: str
+    terms: tuple[tuple[float, str], ...]
+
+    def of_metrics(self, metrics: dict[str, Any], status: int = 0) -> float:
+        """Objective of one run from its metric dict (as :meth:`Metrics.to_dict`)."""
+        if status != 0:
+            return float("inf")
+        total = 0.0
+        for w, name in self.terms:
+            total += w * metric_value(metrics, name)
+        return float(total) if np.isfinite(total) else float("inf")
+
+
+def metric_value(metrics: dict[str, Any], name: str) -> float:
+    """Value of one named metric (see the module docstring)."""
+    if name == "rms_eF_all":
+        return float(metrics["rms_eF_all"])
+    if name == "theta_error":
+        return float(np.sqrt(np.mean(np.square(metrics["rms_theta_error"]))))
+    if name == "final_error":
+        return float(np.max(np.abs(metrics["final_error"])))
+    m = re.fullmatch(r"rms_eF(\d+)", name)
+    if m:
+        return float(metrics["rms_eF"][int(m.group(1)) - 1])
+    raise KeyError(name)
+
+
+def parse_objective(text: str, n_cuffs: int) -> Objective:
+    """Parse ``--objective``; raises ModelError naming the bad term."""
+    terms = []
+    for part in text.split("+"):
+        m = _TERM.match(part)
+        if not m:
+            raise ModelError(f"--objective {text!r}: cannot read term {part.strip()!r} "
+                             "(use NAME or WEIGHT*NAME joined by +)")
+        weight = float(m.group(1)) if m.group(1) else 1.0
+        name = m.group(2)
+        k = re.fullmatch(r"rms_eF(\d+)", name)
+        if k and not 1 <= int(k.group(1)) <= n_cuffs:
+            raise ModelError(f"--objective {text!r}: {name}: the model has cuffs 1..{n_cuffs}")
+        if not k and name not in ("rms_eF_all", "theta_error", "final_error"):
+            raise ModelError(f"--objective {text!r}: unknown metric {name!r} (rms_eF<k>, "
+                             "rms_eF_all, theta_error, final_error)")
+        terms.append((weight, name))
+    return Objective(text=text, terms=tuple(terms))
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A tuned model field and its bounds."""
+
+    path: str
+    low: float
+    high: float
+
+
+def parse_variables(text: str) -> tuple[Variable, ...]:
+    """Parse ``--vars controller.H1=1:500,controller.H2=1:500``."""
+    out = []
+    for item in text.split(","):
+        if "=" not in item or ":" not in item.split("=", 1)[1]:
+            raise ModelError(f"--vars {item.strip()!r}: expected PATH=LOW:HIGH")
+        path, rng = (s.strip() for s in item.split("=", 1))
+        lo_s, hi_s = rng.split(":", 1)
+        try:
+            lo, hi = float(lo_s), float(hi_s)
+        except ValueError:
+            raise ModelError(f"--vars {item.strip()!r}: bounds must be numbers") from None
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+            raise ModelError(f"--vars {item.strip()!r}: need finite LOW < HIGH")
+        out.append(Variable(path, lo, hi))
+    if len({v.path for v in out}) != len(out):
+        raise ModelError(f"--vars {text!r}: a path appears twice")
+    return tuple(out)

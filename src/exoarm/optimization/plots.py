@@ -1,0 +1,61 @@
+"""Figures of a tuning run: convergence, and for two variables the objective landscape."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from exoarm.optimization.objectives import Variable
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def convergence_plot(best_per_generation: Sequence[float], path: Path, label: str) -> None:
+    """Best objective after initialisation (generation 0) and after each generation."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 3.6))
+    ax.plot(range(len(best_per_generation)), best_per_generation, "o-", color="tab:blue")
+    ax.set_xlabel("generation")
+    ax.set_ylabel(f"best {label}")
+    ax.set_title("BCMO convergence", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def landscape_plot(variables: Sequence[Variable], grid_x: np.ndarray, grid_y: np.ndarray,
+                   values: np.ndarray, X: np.ndarray, best: Sequence[float], path: Path,
+                   label: str, marks: dict[str, Sequence[float]] | None = None) -> None:
+    """Objective over the box (values[i, j] at grid_x[j], grid_y[i]) with every
+    evaluated point X drawn on it, the best point starred."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.4, 5.2))
+    finite = np.where(np.isfinite(values), values, np.nan)
+    mesh = ax.pcolormesh(grid_x, grid_y, finite, shading="nearest", cmap="viridis")
+    fig.colorbar(mesh, ax=ax, label=label)
+    ax.scatter(X[:, 0], X[:, 1], s=8, c="white", edgecolors="black", linewidths=0.4,
+               label=f"evaluated ({len(X)})")
+    ax.scatter([best[0]], [best[1]], marker="*", s=220, c="red", edgecolors="black",
+               label="best found")
+    for name, pt in (marks or {}).items():
+        ax.scatter([pt[0]], [pt[1]], marker="X", s=120, c="orange", edgecolors="black",
+                   label=name)
+    ax.set_xlabel(variables[0].path)
+    ax.set_ylabel(variables[1].path)
+    ax.set_xlim(variables[0].low, variables[0].high)
+    ax.set_ylim(variables[1].low, variables[1].high)
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title("Objective landscape and BCMO evaluations", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

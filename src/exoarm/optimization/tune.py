@@ -1,0 +1,157 @@
+"""The tuning driver behind ``exoarm optimize``: BCMO over model fields, by simulation,
+with every evaluation stored and a run resumable after any interruption."""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from exoarm.model.params import Model
+from exoarm.optimization.bcmo import BCMO
+from exoarm.optimization.evaluator import Evaluation, Evaluator
+from exoarm.optimization.objectives import Objective, Variable
+from exoarm.optimization.store import Store
+
+
+@dataclass(frozen=True)
+class TuneResult:
+    """Outcome of :func:`tune`.
+
+    Attributes
+    ----------
+    best : dict
+        Variable path -> value at the best point.
+    best_objective : float
+    evaluations : int
+        Evaluations in the run (NP (MaxGen + 1)), stored or simulated now.
+    simulated : int
+        Of those, simulated in this call (the rest came from the store).
+    best_per_generation : list of float
+    metrics : dict or None
+        Metrics at the best point.
+    X, F : numpy.ndarray
+        Every point and objective, in evaluation order.
+    wall_time : float
+        Seconds of this call.
+    """
+
+    best: dict[str, float]
+    best_objective: float
+    evaluations: int
+    simulated: int
+    best_per_generation: list[float]
+    metrics: dict[str, Any] | None
+    X: np.ndarray = field(repr=False)
+    F: np.ndarray = field(repr=False)
+    wall_time: float = 0.0
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready summary (what ``--json`` prints)."""
+        return {"best": self.best, "best_objective": self.best_objective,
+                "evaluations": self.evaluations, "simulated_now": self.simulated,
+                "best_per_generation": self.best_per_generation, "metrics": self.metrics,
+                "wall_time_s": self.wall_time}
+
+
+def run_config(model: Model, variables: Sequence[Variable], objective: Objective, np_: int,
+               generations: int, seed: int) -> dict[str, Any]:
+    """Everything that determines a run's result (its store key)."""
+    return {"optimizer": "bcmo", "model": dict(model.source),
+            "variables": [[v.path, v.low, v.high] for v in variables],
+            "objective": objective.text, "np": np_, "generations": generations, "seed": seed}
+
+
+def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, np_: int = 50,
+         generations: int = 10, seed: int = 0, store: str | Path | None = None,
+         workers: int | None = None,
+         progress: Callable[[str], None] | None = None) -> TuneResult:
+    """Minimise ``objective`` over the variables' box with BCMO.
+
+    Parameters
+    ----------
+    model : Model
+    variables : sequence of Variable
+    objective : Objective
+    np_, generations, seed : int
+        BCMO settings.
+    store : path, optional
+        SQLite file; evaluations are written as they complete and reused on a rerun.
+    workers : int, optional
+        Simulation processes (default all cores).
+    progress : callable, optional
+        Receives one line per batch (default: print to stderr).
+
+    Returns
+    -------
+    TuneResult
+    """
+    say = progress or (lambda line: print(line, file=sys.stderr, flush=True))
+    cfg = run_config(model, variables, objective, np_, generations, seed)
+    db = Store(store, cfg) if store else None
+    known = db.load() if db else {}
+    opt = BCMO([(v.low, v.high) for v in variables], np_=np_, generations=generations,
+               seed=seed)
+    total = np_ * (generations + 1)
+    t0 = time.perf_counter()
+    Xs: list[np.ndarray] = []
+    Fs: list[np.ndarray] = []
+    metrics: dict[tuple[float, ...], dict | None] = {}
+    simulated = 0
+    done = 0
+    ranked = 0
+    try:
+        with Evaluator(model, variables, objective, workers) as ev:
+            while not opt.done:
+                pts = opt.ask()
+                vals = np.empty(len(pts))
+                todo = []
+                for i, x in enumerate(pts):
+                    hit = known.get(done + i)
+                    if hit is not None and np.array_equal(np.array(hit[0]), x):
+                        vals[i] = hit[1]
+                        metrics[tuple(x)] = hit[2]
+                    else:
+                        todo.append(i)
+                if todo:
+                    base = done
+
+                    def record(k: int, e: Evaluation, base: int = base,
+                               todo: list[int] = todo) -> None:
+                        if db:
+                            db.write(base + todo[k], e)
+
+                    results = ev.evaluate(pts[todo], on_result=record)
+                    for k, e in zip(todo, results, strict=True):
+                        vals[k] = e.objective
+                        metrics[tuple(pts[k])] = e.metrics
+                    simulated += len(todo)
+                opt.tell(vals)
+                done += len(pts)
+                Xs.append(pts)
+                Fs.append(vals)
+                if len(opt.best_history) > ranked:  # a population was just ranked
+                    ranked = len(opt.best_history)
+                    elapsed = time.perf_counter() - t0
+                    rate = elapsed / max(simulated, 1)
+                    left = rate * (total - done) if simulated else 0.0
+                    x_best, f_best = opt.best
+                    where = ", ".join(f"{v.path}={xb:.4g}" for v, xb in zip(variables, x_best,
+                                                                            strict=True))
+                    say(f"generation {opt.generation}/{generations}  evaluations {done}/{total}"
+                        f"  best {f_best:.6g} at {where}  elapsed {elapsed:.1f} s"
+                        f"  left ~{left:.1f} s")
+    finally:
+        if db:
+            db.close()
+    x_best, f_best = opt.best
+    return TuneResult(best={v.path: float(x) for v, x in zip(variables, x_best, strict=True)},
+                      best_objective=f_best, evaluations=done, simulated=simulated,
+                      best_per_generation=list(opt.best_history),
+                      metrics=metrics.get(tuple(x_best)), X=np.vstack(Xs),
+                      F=np.concatenate(Fs), wall_time=time.perf_counter() - t0)

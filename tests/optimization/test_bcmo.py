@@ -1,0 +1,91 @@
+"""BCMO as its authors' reference behaves: convergence, bounds, counts, determinism."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from exoarm.optimization.bcmo import BCMO, minimize, run
+
+
+def sphere(x):
+    return float(np.sum(np.square(x)))
+
+
+def rastrigin(x):
+    return float(10 * len(x) + np.sum(x**2 - 10 * np.cos(2 * np.pi * x)))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_sphere_converges(seed):
+    r = minimize(sphere, [(-100.0, 100.0)] * 10, np_=50, generations=300, seed=seed)
+    assert r.fun < 1e-12
+    start = minimize(sphere, [(-100.0, 100.0)] * 10, np_=50, generations=0, seed=seed)
+    assert start.fun > 1e3  # the random start is far from the optimum
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_rastrigin_reaches_the_global_minimum(seed):
+    # The BCMO paper reports the global minimum 0 on Rastrigin (d = 10, NP = 50).
+    r = minimize(rastrigin, [(-5.12, 5.12)] * 10, np_=50, generations=1000, seed=seed)
+    assert r.fun < 1e-8
+    np.testing.assert_allclose(r.x, 0.0, atol=1e-5)
+
+
+def test_every_point_stays_in_bounds_and_counts_are_exact():
+    lb, ub = np.array([-1.0, 2.0, 10.0]), np.array([1.0, 3.0, 500.0])
+    seen = []
+
+    def f(x):
+        seen.append(x.copy())
+        return float(np.sum((x - ub - 1.0) ** 2))  # optimum outside: pushes against bounds
+
+    r = minimize(f, list(zip(lb, ub, strict=True)), np_=20, generations=15, seed=3)
+    X = np.array(seen)
+    assert len(X) == r.nfev == 20 * (15 + 1)
+    assert np.all(X >= lb) and np.all(X <= ub)
+    assert np.any(X == ub) and np.any(X == lb)  # clipping really happened
+
+
+def test_best_never_gets_worse():
+    r = minimize(rastrigin, [(-5.12, 5.12)] * 5, np_=30, generations=40, seed=5)
+    assert np.all(np.diff(r.best_per_generation) <= 0)
+    assert len(r.best_per_generation) == 41
+    assert r.fun == r.best_per_generation[-1] == np.min(r.F)
+
+
+def test_ask_tell_equals_minimize_and_seed_determines_the_run():
+    bounds = [(-5.12, 5.12)] * 4
+    a = minimize(rastrigin, bounds, np_=12, generations=8, seed=7)
+    opt = BCMO(bounds, np_=12, generations=8, seed=7)
+    X, F = [], []
+    while not opt.done:
+        pts = opt.ask()
+        assert np.array_equal(pts, opt.ask())  # asking twice returns the same points
+        vals = [rastrigin(x) for x in pts]
+        opt.tell(vals)
+        X.append(pts)
+        F.extend(vals)
+    np.testing.assert_array_equal(np.vstack(X), a.X)
+    np.testing.assert_array_equal(F, a.F)
+    assert opt.best[1] == a.fun
+    b = minimize(rastrigin, bounds, np_=12, generations=8, seed=8)
+    assert not np.array_equal(a.X, b.X)
+
+
+def test_batches_are_np_then_one_plus_np_minus_one():
+    opt = BCMO([(0.0, 1.0)] * 2, np_=6, generations=2, seed=0)
+    sizes = []
+    r = run(opt, lambda pts: (sizes.append(len(pts)), np.sum(pts, axis=1))[1])
+    assert sizes == [6, 1, 5, 1, 5] and r.nfev == 18
+
+
+def test_misuse_is_reported():
+    with pytest.raises(ValueError, match="low < high"):
+        BCMO([(1.0, 1.0)])
+    opt = BCMO([(0.0, 1.0)], np_=4, generations=1)
+    with pytest.raises(RuntimeError, match="without a pending ask"):
+        opt.tell([1.0])
+    opt.ask()
+    with pytest.raises(ValueError, match="expected 4 values"):
+        opt.tell([1.0])

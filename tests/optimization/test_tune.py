@@ -1,0 +1,129 @@
+"""`exoarm optimize`: objectives, variables, the store, and resuming a killed run."""
+
+from __future__ import annotations
+
+import csv
+import json
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import exoarm
+from exoarm.errors import ModelError
+from exoarm.optimization.objectives import parse_objective, parse_variables
+from exoarm.optimization.tune import tune
+
+ARGS = ["optimize", "paper2023", "--vars", "controller.H1=1:500,controller.H2=1:500",
+        "--np", "10", "--generations", "10", "--objective", "rms_eF4", "--seed", "3",
+        "--workers", "2", "--landscape", "0", "--json",
+        "--set", "solver.rtol=1e-6", "--set", "solver.atol=1e-6"]
+
+
+def cli(*args: str, cwd: Path) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "exoarm.cli", *args], cwd=cwd,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def stored(path: Path) -> int:
+    if not path.exists():
+        return 0
+    try:
+        with sqlite3.connect(path, timeout=5) as db:
+            return db.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0]
+    except sqlite3.OperationalError:
+        return 0
+
+
+def evaluations(folder: Path) -> np.ndarray:
+    with open(folder / "evaluations.csv") as f:
+        rows = list(csv.reader(f))[1:]
+    return np.array(rows, dtype=float)
+
+
+def test_objectives_and_variables_parse():
+    obj = parse_objective("0.5*rms_eF4 + 2*theta_error", 4)
+    assert obj.terms == ((0.5, "rms_eF4"), (2.0, "theta_error"))
+    m = {"rms_eF": [1.0, 2.0, 3.0, 4.0], "rms_eF_all": 2.7, "rms_theta_error": [0.3, 0.4, 0, 0],
+         "final_error": [0.1, -0.2, 0.0, 0.0]}
+    assert obj.of_metrics(m) == pytest.approx(0.5 * 4.0 + 2 * np.sqrt((0.09 + 0.16) / 4))
+    assert parse_objective("final_error", 4).of_metrics(m) == pytest.approx(0.2)
+    assert obj.of_metrics(m, status=1) == float("inf")
+    for bad, msg in [("rms_eF9", "cuffs 1..4"), ("speed", "unknown metric"), ("2**x", "term")]:
+        with pytest.raises(ModelError, match=msg):
+            parse_objective(bad, 4)
+    v = parse_variables("controller.H1=1:500, controller.H2=1:500")
+    assert [(x.path, x.low, x.high) for x in v] == [("controller.H1", 1, 500),
+                                                     ("controller.H2", 1, 500)]
+    for bad in ("controller.H1", "controller.H1=5:1", "a=1:x", "a=1:2,a=1:3"):
+        with pytest.raises(ModelError):
+            parse_variables(bad)
+
+
+def test_failed_simulations_score_inf_and_are_recorded(paper, tmp_path):
+    # H2 over [-1e9, -1e8]: absurd negative position gain; with a coarse RK4 step it
+    # blows up. Such points must score +inf, be stored, and not stop the run.
+    model = paper.with_overrides({"solver.method": "rk4", "solver.dt": 0.05,
+                                  "solver.substeps": 1, "scenario.T": 2.0,
+                                  "cuffs.4.K": 1e9, "cuffs.4.B": 1e7})
+    store = tmp_path / "s.sqlite"
+    r = tune(model, parse_variables("cuffs.4.Fmax=1:1e6"), parse_objective("rms_eF4", 4),
+             np_=4, generations=1, seed=0, store=store, workers=1, progress=lambda s: None)
+    assert r.evaluations == 8 and np.any(np.isinf(r.F))
+    with sqlite3.connect(store) as db:
+        rows = db.execute("SELECT objective, status, message FROM evaluations").fetchall()
+    assert len(rows) == 8 and any(s != 0 and "joint" in m for _, s, m in rows)
+
+
+def test_tune_matches_bcmo_on_the_same_values(paper):
+    from exoarm.optimization.bcmo import minimize
+
+    model = paper.with_overrides({"scenario.T": 1.0})
+    obj = parse_objective("rms_eF4", 4)
+    r = tune(model, parse_variables("controller.H1=1:500,controller.H2=1:500"), obj, np_=6,
+             generations=2, seed=1, workers=1, progress=lambda s: None)
+
+    def f(x):
+        res = exoarm.simulate(model, overrides={"controller.H1": x[0], "controller.H2": x[1]})
+        return res.metrics.rms_eF[3]
+
+    ref = minimize(f, [(1, 500), (1, 500)], np_=6, generations=2, seed=1)
+    np.testing.assert_array_equal(r.X, ref.X)
+    np.testing.assert_allclose(r.F, ref.F, rtol=1e-12)
+    assert r.best_objective == pytest.approx(ref.fun, rel=1e-12)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
+def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path, sig):
+    full = cli(*ARGS, "--store", str(tmp_path / "full.sqlite"), "--out",
+               str(tmp_path / "full"), cwd=tmp_path)
+    out_full, err = full.communicate(timeout=600)
+    assert full.returncode == 0, err
+    ref = json.loads(out_full)
+    assert ref["evaluations"] == 110
+
+    store = tmp_path / "part.sqlite"
+    part = cli(*ARGS, "--store", str(store), "--out", str(tmp_path / "part"), cwd=tmp_path)
+    deadline = time.time() + 300
+    while stored(store) < 30 and part.poll() is None and time.time() < deadline:
+        time.sleep(0.005)
+    part.send_signal(sig)
+    _, err = part.communicate(timeout=120)
+    n_before = stored(store)
+    assert part.returncode != 0 and 0 < n_before < 110, (part.returncode, n_before)
+    assert "Traceback" not in err
+    assert not (tmp_path / "part").exists()  # no half-written run folder
+
+    again = cli(*ARGS, "--store", str(store), "--out", str(tmp_path / "part"), cwd=tmp_path)
+    out, err = again.communicate(timeout=600)
+    assert again.returncode == 0, err
+    res = json.loads(out)
+    assert res["simulated_now"] == 110 - n_before
+    assert res["best"] == ref["best"] and res["best_objective"] == ref["best_objective"]
+    np.testing.assert_array_equal(evaluations(tmp_path / "part"), evaluations(tmp_path / "full"))
+    assert stored(store) == 110
