@@ -127,7 +127,8 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("model", nargs="?", default="paper2023",
                      help="shipped model name or TOML path (default paper2023)")
     opt.add_argument("--vars", required=True, metavar="PATH=LO:HI,...",
-                     help="fields to tune with bounds, e.g. controller.H1=1:500,controller.H2=1:500")
+                     help="fields to tune with bounds, e.g. "
+                          "controller.H1=1:500,controller.H2=1:500")
     opt.add_argument("--np", type=int, default=50, help="population size NP (default 50)")
     opt.add_argument("--generations", type=int, default=10, help="MaxGen (default 10)")
     opt.add_argument("--objective", default="rms_eF4",
