@@ -107,7 +107,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from exoarm.reports.reproduce import reproduce
 
     out = Path(args.out)
-    reproduce(out, model=args.model)
+    reproduce(out, model=args.model, study=args.study, workers=args.workers)
     print(f"wrote {out}/report.md")
     return 0
 
@@ -150,6 +150,10 @@ def build_parser() -> argparse.ArgumentParser:
     rep = sub.add_parser("reproduce", help="reproduce the paper under each reading")
     rep.add_argument("--out", default="runs/reproduce", help="run folder")
     rep.add_argument("--model", default="paper2023", help=argparse.SUPPRESS)
+    rep.add_argument("--study", choices=("full", "quick", "none"), default="full",
+                     help="optimization study: full (paper settings, ~30 min on 2 cores), "
+                          "quick (test-sized), none")
+    rep.add_argument("--workers", type=int, default=None, help="threads (default all cores)")
     rep.set_defaults(func=cmd_reproduce)
     return parser
 

@@ -112,16 +112,32 @@ def _table(rows: list[dict[str, Any]]) -> list[str]:
         out.append(f"| RMS(e_F4) = 0.46 N at H1 = 101, H2 = 343 | {r['label']} | {r['tol']} "
                    f"| {c['rms_eF4']:.3f} N on the 1 kHz grid{extra} "
                    f"| {_yes(c['rms_eF4_matches'])} |")
-    out.append("| BCMO (NP 50, MaxGen 10, H ∈ [1, 500]) finds H1 = 101, H2 = 343 | all | — "
-               "| not assessed yet: the optimization study is issue #3 | open |")
+    out.append("| BCMO (NP 50, MaxGen 10, H ∈ [1, 500]) finds H1 = 101, H2 = 343 | each | — "
+               "| see the optimization study below | below |")
     return out
 
 
-def reproduce(out: str | Path, *, model: str = "paper2023") -> dict[str, Any]:
+def reproduce(out: str | Path, *, model: str = "paper2023", study: str = "full",
+              workers: int | None = None) -> dict[str, Any]:
     """Run every reading, write figures, ``summary.json`` and ``report.md`` into ``out``.
+
+    Parameters
+    ----------
+    out : path
+        Run folder (replaced whole on success).
+    model : str
+        Model name or path.
+    study : {"full", "quick", "none"}
+        Size of the optimization study (:mod:`exoarm.reports.optimization_study`):
+        ``full`` is the paper's settings (100 x 100 grid, 20 seeds, 550 evaluations),
+        ``quick`` a test-sized variant (T = 2 s).
+    workers : int, optional
+        Threads for the study's batches (default all cores).
 
     Returns the summary dict.
     """
+    from exoarm.reports import optimization_study as OS
+
     rows = []
     results: dict[tuple[str, str], SimulationResult] = {}
     for reading in READINGS:
@@ -131,22 +147,57 @@ def reproduce(out: str | Path, *, model: str = "paper2023") -> dict[str, Any]:
             rows.append({"reading": reading.key, "label": reading.label, "tol": tol,
                          "rtol": TOLERANCES[tol][0], "atol": TOLERANCES[tol][1],
                          "claims": _claims(result), "wall_time_s": wall})
+    sizes = {"full": OS.FULL, "quick": OS.QUICK, "none": None}
+    if study not in sizes:
+        raise ValueError(f"study must be one of {', '.join(sizes)}, got {study!r}")
+    opt_study = (OS.run_study(model, list(READINGS), sizes[study], workers)
+                 if sizes[study] else None)
     summary = {"model": model, "paper_rms_eF4": PAPER_RMS_EF4, "gains": PAPER_GAINS,
                "criteria": {"converge_rad": CONVERGE_TOL, "track_ratio": TRACK_RATIO,
                             "rms_eF4_match": "rounds to 0.46 N (|x - 0.46| < 0.005)"},
                "runs": rows, "python": platform.python_version()}
     with run_folder(out) as tmp:
+        if opt_study is not None:
+            write_json(tmp / "study.json", opt_study)
+            for key, rd in opt_study["readings"].items():
+                OS.landscape_figure(rd, tmp / f"landscape_{key}.png")
         save_figures(results[("printed", "ode45 default")], tmp)
         for reading in READINGS:
             sub = tmp / "readings" / reading.key
             sub.mkdir(parents=True)
             save_figures(results[(reading.key, "converged")], sub)
         write_json(tmp / "summary.json", summary)
-        (tmp / "report.md").write_text(_report(summary, rows), encoding="utf-8")
-    return summary
+        (tmp / "report.md").write_text(_report(summary, rows, opt_study), encoding="utf-8")
+    return {**summary, "study": opt_study}
 
 
-def _report(summary: dict[str, Any], rows: list[dict[str, Any]]) -> str:
+def _study_section(study: dict[str, Any] | None) -> list[str]:
+    from exoarm.reports import optimization_study as OS
+
+    if study is None:
+        return ["## Optimization study", "", "Not run (`--study none`).", ""]
+    size = study["size"]
+    tol = study["tolerance"]
+    horizon = "20 s" if size["T"] is None else f"{size['T']:g} s (test-sized)"
+    return [
+        "## Is the paper's optimum real? (optimization study)",
+        "",
+        f"Study size `{size['name']}`: RMS(e_F4) on a {size['grid']} x {size['grid']} grid "
+        f"over [1, 500]^2, BCMO with NP = {size['np_']}, MaxGen = {size['generations']}, "
+        f"and at the same budget SciPy's differential evolution (population 25 d, "
+        "best1bin), CMA-ES (`cma`, population 10, sigma 0.3 of the box) and random "
+        f"search, {size['seeds']} seeds each (0..{size['seeds'] - 1}); horizon {horizon}; "
+        f"RelTol {tol['solver.rtol']:g}, AbsTol {tol['solver.atol']:g}. Rank is the place "
+        "of (101, 343) among all grid values (1 = best). Figures: `landscape_<reading>.png` "
+        "(grid, BCMO best points, the paper's point); numbers: `study.json`.",
+        "",
+        *OS.study_table(study),
+        "",
+    ]
+
+
+def _report(summary: dict[str, Any], rows: list[dict[str, Any]],
+            study: dict[str, Any] | None = None) -> str:
     printed = next(r for r in rows if r["reading"] == "printed" and r["tol"] == "ode45 default")
     conv = next(r for r in rows if r["reading"] == "printed" and r["tol"] == "converged")
     lines = [
@@ -200,6 +251,7 @@ def _report(summary: dict[str, Any], rows: list[dict[str, Any]]) -> str:
         "- ode45's default RelTol 1e-3 is not converged for this model: compare each "
         "reading's two tolerance rows.",
         "",
+        *_study_section(study),
         "## Figures",
         "",
         "- `fig3_joint_angles.png`, `fig4_joint_velocities.png`, "
