@@ -127,3 +127,30 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path, sig):
     assert res["best"] == ref["best"] and res["best_objective"] == ref["best_objective"]
     np.testing.assert_array_equal(evaluations(tmp_path / "part"), evaluations(tmp_path / "full"))
     assert stored(store) == 110
+
+
+def test_optimize_writes_its_run_folder(tmp_path):
+    p = cli("optimize", "planar2", "--vars", "controller.H1=0:20,controller.H2=100:1000",
+            "--np", "6", "--generations", "2", "--objective", "0.1*rms_eF_all+theta_error",
+            "--set", "scenario.T=1", "--workers", "1", "--landscape", "4", "--out",
+            str(tmp_path / "o"), "--json", cwd=tmp_path)
+    out, err = p.communicate(timeout=600)
+    assert p.returncode == 0, err
+    res = json.loads(out)
+    assert set(res["best"]) == {"controller.H1", "controller.H2"}
+    assert res["evaluations"] == 18 and len(res["best_per_generation"]) == 3
+    assert res["metrics"]["n_samples"] == 1001
+    assert "generation 2/2" in err and "left" in err  # progress lines
+    ev = evaluations(tmp_path / "o")
+    assert ev.shape == (18, 3) and np.min(ev[:, 2]) == pytest.approx(res["best_objective"])
+    for name in ("best.json", "convergence.png", "landscape.png"):
+        assert (tmp_path / "o" / name).exists()
+
+
+def test_optimize_rejects_bad_variables(tmp_path):
+    for vars_, msg in [("controller.H9=1:2", "controller.H9"),
+                       ("dynamics.variant=1:2", "dynamics.variant"),
+                       ("cuffs.4.Fmax=-1:2", "cuffs.4.Fmax")]:
+        p = cli("optimize", "--vars", vars_, "--np", "4", "--generations", "1", cwd=tmp_path)
+        _, err = p.communicate(timeout=120)
+        assert p.returncode == 2 and msg in err and "Traceback" not in err, err

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from exoarm.reports.reproduce import READINGS, TOLERANCES, reproduce
@@ -12,7 +13,7 @@ from exoarm.reports.reproduce import READINGS, TOLERANCES, reproduce
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("rep") / "reproduce"
-    summary = reproduce(out)
+    summary = reproduce(out, study="quick")
     return out, summary
 
 
@@ -51,3 +52,39 @@ def test_figures_are_written(report):
     assert (out / "fig5_interaction_forces.png").stat().st_size > 10_000
     for rd in READINGS:
         assert (out / "readings" / rd.key / "fig3_joint_angles.png").exists()
+        assert (out / f"landscape_{rd.key}.png").stat().st_size > 10_000
+
+
+def test_study_numbers_are_consistent(report):
+    out, summary = report
+    study = summary["study"]
+    text = (out / "report.md").read_text()
+    assert "Is the paper's optimum real?" in text
+    for rd in study["readings"].values():
+        grid = np.array(rd["grid"])
+        assert grid.shape == (12, 12)
+        assert rd["grid_min"] == np.min(grid)
+        g = np.array(rd["grid_axis"])
+        i, j = np.unravel_index(np.argmin(grid), grid.shape)
+        assert rd["grid_argmin"] == [g[j], g[i]]
+        assert rd["paper_point_rank"] == 1 + int(np.sum(grid < rd["at_paper_point"]))
+        for name, m in rd["methods"].items():
+            assert m["runs"] == 20 and m["nfev"] == 18, name
+            pts = np.array(m["points"])
+            assert np.all((pts >= 1) & (pts <= 500))
+            assert m["best_min"] <= m["best_median"] <= m["best_max"]
+            near = np.all(np.abs(pts - [101, 343]) <= 25, axis=1).sum()
+            assert m["near_paper_point"] == near
+        assert rd["label"] in text
+
+
+def test_study_grid_value_is_the_simulated_objective(report):
+    import exoarm
+
+    _, summary = report
+    rd = summary["study"]["readings"]["printed"]
+    g = rd["grid_axis"]
+    r = exoarm.simulate(exoarm.load_model("paper2023", {
+        "solver.rtol": 1e-6, "solver.atol": 1e-6, "scenario.T": 2.0,
+        "controller.H1": g[3], "controller.H2": g[7]}))
+    assert rd["grid"][7][3] == pytest.approx(r.metrics.rms_eF[3], rel=1e-12)

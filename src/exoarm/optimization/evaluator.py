@@ -129,7 +129,7 @@ class Evaluator:
         ``on_result(i, evaluation)`` as each completes."""
         points = np.atleast_2d(np.asarray(points, dtype=float))
         out: list[Evaluation | None] = [None] * len(points)
-        if self.workers == 1 or len(points) == 1 and self._pool is None:
+        if self.workers == 1:
             for i, x in enumerate(points):
                 out[i] = self._score(x, _simulate(self.model, self.overrides(x)))
                 if on_result:

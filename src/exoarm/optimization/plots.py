@@ -35,18 +35,22 @@ def convergence_plot(best_per_generation: Sequence[float], path: Path, label: st
 
 def landscape_plot(variables: Sequence[Variable], grid_x: np.ndarray, grid_y: np.ndarray,
                    values: np.ndarray, X: np.ndarray, best: Sequence[float], path: Path,
-                   label: str, marks: dict[str, Sequence[float]] | None = None) -> None:
-    """Objective over the box (values[i, j] at grid_x[j], grid_y[i]) with every
-    evaluated point X drawn on it, the best point starred."""
+                   label: str, marks: dict[str, Sequence[float]] | None = None,
+                   points_label: str = "evaluated", best_label: str = "best found",
+                   title: str = "Objective landscape and BCMO evaluations") -> None:
+    """Objective over the box (values[i, j] at grid_x[j], grid_y[i]) with the points X
+    drawn on it and ``best`` starred. Colours span the minimum to the 95th percentile,
+    so that a few very bad corners do not flatten the rest."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.4, 5.2))
     finite = np.where(np.isfinite(values), values, np.nan)
-    mesh = ax.pcolormesh(grid_x, grid_y, finite, shading="nearest", cmap="viridis")
-    fig.colorbar(mesh, ax=ax, label=label)
+    mesh = ax.pcolormesh(grid_x, grid_y, finite, shading="nearest", cmap="viridis",
+                         vmin=np.nanmin(finite), vmax=np.nanquantile(finite, 0.95))
+    fig.colorbar(mesh, ax=ax, label=label, extend="max")
     ax.scatter(X[:, 0], X[:, 1], s=8, c="white", edgecolors="black", linewidths=0.4,
-               label=f"evaluated ({len(X)})")
+               label=f"{points_label} ({len(X)})")
     ax.scatter([best[0]], [best[1]], marker="*", s=220, c="red", edgecolors="black",
-               label="best found")
+               label=best_label)
     for name, pt in (marks or {}).items():
         ax.scatter([pt[0]], [pt[1]], marker="X", s=120, c="orange", edgecolors="black",
                    label=name)
@@ -55,7 +59,7 @@ def landscape_plot(variables: Sequence[Variable], grid_x: np.ndarray, grid_y: np
     ax.set_xlim(variables[0].low, variables[0].high)
     ax.set_ylim(variables[1].low, variables[1].high)
     ax.legend(loc="upper right", fontsize=8)
-    ax.set_title("Objective landscape and BCMO evaluations", fontsize=10)
+    ax.set_title(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -178,4 +178,6 @@ def landscape_figure(rd: dict[str, Any], path: Any) -> None:
     pts = np.array(rd["methods"]["BCMO"]["points"])
     variables = (Variable("controller.H1", *BOX[0]), Variable("controller.H2", *BOX[1]))
     landscape_plot(variables, g, g, np.array(rd["grid"]), pts, rd["grid_argmin"], path,
-                   "RMS(e_F4) (N)", marks={"paper (101, 343)": PAPER_POINT})
+                   "RMS(e_F4) (N)", marks={"paper (101, 343)": PAPER_POINT},
+                   points_label="BCMO best point of each seed", best_label="grid minimum",
+                   title=f"RMS(e_F4) over the gains: {rd['label']}")
