@@ -150,7 +150,7 @@ def dopri5(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: flo
                 cnt[S.CNT_NREJECT] += 1
                 if absh <= hmin:
                     bad = S.bad_state(ynew)
-                    info[0], info[1] = t, float(max(bad, 0))
+                    info[0], info[1] = t, float(bad)
                     return S.BLOWUP if bad >= 0 else S.STEP_TOO_SMALL
                 if nofailed:
                     nofailed = False
