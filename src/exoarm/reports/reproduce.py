@@ -88,30 +88,37 @@ def _yes(flag: bool) -> str:
     return "**holds**" if flag else "**does not hold**"
 
 
+def _angles(c: dict[str, Any]) -> tuple[str, bool]:
+    angles = ", ".join(f"{v:.3f}" for v in c["final_theta"])
+    return (f"θ(20 s) = [{angles}] rad; max error {c['max_final_error']:.4f} rad",
+            c["converges"])
+
+
+def _tracking(c: dict[str, Any]) -> tuple[str, bool]:
+    ratios = ", ".join(f"{v:.2f}" for v in c["track_ratio"])
+    return f"RMS(e_F)/RMS(F_ds) per link = [{ratios}]", c["tracks"]
+
+
+def _rms(c: dict[str, Any]) -> tuple[str, bool]:
+    extra = ""
+    if c["rms_eF4_at_ode45_points"] is not None:
+        extra = (f"; {c['rms_eF4_at_ode45_points']:.3f} N at ode45's own "
+                 f"{c['ode45_points']} output points")
+    return f"{c['rms_eF4']:.3f} N on the 1 kHz grid{extra}", c["rms_eF4_matches"]
+
+
+CLAIMS = (("Joint angles converge to 0.25 rad (Fig. 3)", _angles),
+          ("Link forces track their desired values (Fig. 5)", _tracking),
+          ("RMS(e_F4) = 0.46 N at H1 = 101, H2 = 343", _rms))
+
+
 def _table(rows: list[dict[str, Any]]) -> list[str]:
     out = ["| Claim of the paper | Reading | Tolerance | exoarm | Holds? |",
            "|---|---|---|---|---|"]
-    for r in rows:
-        c = r["claims"]
-        angles = ", ".join(f"{v:.3f}" for v in c["final_theta"])
-        out.append(f"| Joint angles converge to 0.25 rad (Fig. 3) | {r['label']} | {r['tol']} "
-                   f"| θ(20 s) = [{angles}] rad; max error {c['max_final_error']:.4f} rad "
-                   f"| {_yes(c['converges'])} |")
-    for r in rows:
-        c = r["claims"]
-        ratios = ", ".join(f"{v:.2f}" for v in c["track_ratio"])
-        out.append(f"| Link forces track their desired values (Fig. 5) | {r['label']} "
-                   f"| {r['tol']} | RMS(e_F)/RMS(F_ds) per link = [{ratios}] "
-                   f"| {_yes(c['tracks'])} |")
-    for r in rows:
-        c = r["claims"]
-        extra = ""
-        if c["rms_eF4_at_ode45_points"] is not None:
-            extra = (f"; {c['rms_eF4_at_ode45_points']:.3f} N at ode45's own "
-                     f"{c['ode45_points']} output points")
-        out.append(f"| RMS(e_F4) = 0.46 N at H1 = 101, H2 = 343 | {r['label']} | {r['tol']} "
-                   f"| {c['rms_eF4']:.3f} N on the 1 kHz grid{extra} "
-                   f"| {_yes(c['rms_eF4_matches'])} |")
+    for claim, describe in CLAIMS:
+        for r in rows:
+            text, holds = describe(r["claims"])
+            out.append(f"| {claim} | {r['label']} | {r['tol']} | {text} | {_yes(holds)} |")
     out.append("| BCMO (NP 50, MaxGen 10, H ∈ [1, 500]) finds H1 = 101, H2 = 343 | each | — "
                "| see the optimization study below | below |")
     return out
