@@ -47,21 +47,3 @@ def rot(w: np.ndarray, k: int, i: int, j: int) -> float:
 def origin(w: np.ndarray, k: int, i: int) -> float:
     """Component i of the origin of link frame k, m."""
     return w[W_O + 3 * k + i]
-
-
-@jit
-def mass(w: np.ndarray, i: int, j: int) -> float:
-    """Entry (i, j) of the inertia matrix, kg m^2."""
-    return w[W_M + MAX_JOINTS * i + j]
-
-
-@jit
-def cuff_out(w: np.ndarray, c: int, m: int) -> float:
-    """Output m (CUFF_*) of cuff c."""
-    return w[W_CUFF + 4 * c + m]
-
-
-@jit
-def joint_out(w: np.ndarray, j: int, m: int) -> float:
-    """Output m (JOINT_*) of joint j."""
-    return w[W_JNT + 6 * j + m]
