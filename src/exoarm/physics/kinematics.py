@@ -59,26 +59,41 @@ def joint_trig(y: np.ndarray, n: int, w: np.ndarray) -> None:
 
 
 @jit
-def _apply_row(w: np.ndarray, k: int, A: tuple) -> None:
-    """Right-multiply link frame k by the transform A, in place."""
+def _store_frame(w: np.ndarray, k: int, F: tuple) -> None:
+    """Write frame ``F = (r00, r01, ..., r22, ox, oy, oz)`` into slot k of the workspace."""
     r = W_R + 9 * k
     o = W_O + 3 * k
-    r00, r01, r02 = w[r], w[r + 1], w[r + 2]
-    r10, r11, r12 = w[r + 3], w[r + 4], w[r + 5]
-    r20, r21, r22 = w[r + 6], w[r + 7], w[r + 8]
-    w[o] += r00 * A[9] + r01 * A[10] + r02 * A[11]
-    w[o + 1] += r10 * A[9] + r11 * A[10] + r12 * A[11]
-    w[o + 2] += r20 * A[9] + r21 * A[10] + r22 * A[11]
-    for c in range(3):
-        a0, a1, a2 = A[c], A[3 + c], A[6 + c]
-        w[r + c] = r00 * a0 + r01 * a1 + r02 * a2
-        w[r + 3 + c] = r10 * a0 + r11 * a1 + r12 * a2
-        w[r + 6 + c] = r20 * a0 + r21 * a1 + r22 * a2
+    w[r], w[r + 1], w[r + 2] = F[0], F[1], F[2]  # tuple indices stay constants
+    w[r + 3], w[r + 4], w[r + 5] = F[3], F[4], F[5]
+    w[r + 6], w[r + 7], w[r + 8] = F[6], F[7], F[8]
+    w[o], w[o + 1], w[o + 2] = F[9], F[10], F[11]
+
+
+@jit
+def compose_dh(F: tuple, a: float, ca: float, sa: float, d: float, ct: float,
+               st: float) -> tuple:
+    """Frame F (rotation row-major, then origin in m) right-multiplied by one D-H row.
+
+    The same product as ``F @ dh_matrix(...)`` written out column by column: with the
+    columns x, y, z of F's rotation, the new x is ``u = ct x + st y``, the new y is
+    ``ca v + sa z`` and the new z is ``ca z - sa v`` with ``v = ct y - st x``, and the
+    origin moves by ``a u + d z``.
+    """
+    r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, oz = F
+    u0, u1, u2 = ct * r00 + st * r01, ct * r10 + st * r11, ct * r20 + st * r21
+    v0, v1, v2 = ct * r01 - st * r00, ct * r11 - st * r10, ct * r21 - st * r20
+    return (u0, ca * v0 + sa * r02, ca * r02 - sa * v0,
+            u1, ca * v1 + sa * r12, ca * r12 - sa * v1,
+            u2, ca * v2 + sa * r22, ca * r22 - sa * v2,
+            ox + a * u0 + d * r02, oy + a * u1 + d * r12, oz + a * u2 + d * r22)
 
 
 @jit
 def link_frames(p: np.ndarray, w: np.ndarray) -> None:
     """Fill the link frames for the joint angles whose cos, sin are in the workspace.
+
+    The running frame is kept in local scalars and written out once per link (frame k is
+    final when the row of joint k + 1 starts the next one).
 
     Parameters
     ----------
@@ -87,23 +102,18 @@ def link_frames(p: np.ndarray, w: np.ndarray) -> None:
     w : numpy.ndarray
         Workspace; reads the joint cos/sin (:func:`joint_trig`), writes frames, Eq. (2).
     """
-    for i in range(9):
-        w[W_R + i] = 1.0 if i % 4 == 0 else 0.0
-    for i in range(3):
-        w[W_O + i] = 0.0
+    F = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
     k = 0
     for r in range(int(p[L.N_ROWS])):
         b = L.DH + L.DH_STRIDE * r
         ct, st = p[b + 7], p[b + 8]  # cos and sin of the row's offset
-        if p[b + 4] != 0.0:  # a joint row starts the next link's frame from this one
+        if p[b + 4] != 0.0:  # a joint row: frame k is complete, the next one starts
+            _store_frame(w, k, F)
             cq, sq = w[W_CS + 2 * k], w[W_CS + 2 * k + 1]
             ct, st = cq * ct - sq * st, sq * ct + cq * st
-            for i in range(9):
-                w[W_R + 9 * (k + 1) + i] = w[W_R + 9 * k + i]
-            for i in range(3):
-                w[W_O + 3 * (k + 1) + i] = w[W_O + 3 * k + i]
             k += 1
-        _apply_row(w, k, dh_matrix(p[b], p[b + 5], p[b + 6], p[b + 2], ct, st))
+        F = compose_dh(F, p[b], p[b + 5], p[b + 6], p[b + 2], ct, st)
+    _store_frame(w, k, F)
 
 
 @jit
