@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+from collections.abc import Callable
 from pathlib import Path
 
 import numba
@@ -35,11 +36,41 @@ def _source_hash() -> str:
 CACHE_DIR = Path(os.environ.get("EXOARM_CACHE_DIR", Path.home() / ".cache" / "exoarm"))
 numba.config.CACHE_DIR = str(CACHE_DIR / f"numba-{_source_hash()}")
 
-jit = numba.njit(cache=True, error_model="numpy", nogil=True, _nrt=False)
-"""``numba.njit`` for kernels that allocate nothing: on-disk caching, NumPy error
-semantics, no GIL, and no reference counting of array arguments (Numba's runtime would
-otherwise increment and decrement the count of every array passed to every call, which
-cost more than the physics itself)."""
+_OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True, "_nrt": False}
+
+
+def _no_alias(flags):  # numba.core.compiler.Flags -> Flags
+    flags.noalias = True
+    return flags
+
+
+def _kernel(func: Callable, *, inline: bool) -> numba.core.registry.CPUDispatcher:
+    disp = numba.njit(**_OPTIONS, forceinline=inline)(func)
+    # Numba's own switch for LLVM ``noalias`` on array arguments (what it uses for
+    # ufunc kernels) has no decorator option; the dispatcher's compiler hook sets it.
+    disp._compiler._customize_flags = _no_alias
+    return disp
+
+
+def jit(func: Callable) -> numba.core.registry.CPUDispatcher:
+    """Compile a kernel that allocates nothing; it is inlined into its callers.
+
+    On-disk caching, NumPy error semantics, no GIL; no reference counting of array
+    arguments (Numba's runtime would otherwise increment and decrement the count of
+    every array passed to every call, which cost more than the physics itself); LLVM
+    ``alwaysinline``; and array arguments marked ``noalias``: a kernel must never be
+    given two views of overlapping memory (every caller passes distinct arrays or
+    disjoint rows of one buffer).
+    """
+    return _kernel(func, inline=True)
+
+
+def jit_call(func: Callable) -> numba.core.registry.CPUDispatcher:
+    """As :func:`jit`, but compiled as a function of its own, not inlined: for the
+    right-hand side and the solver loops, which are called from several places (inlining
+    those multiplied compile time for no gain)."""
+    return _kernel(func, inline=False)
+
 
 jit_alloc = numba.njit(cache=True, error_model="numpy", nogil=True)
 """``numba.njit`` for the few kernels that create arrays (integrator set-up)."""

@@ -13,7 +13,7 @@ from exoarm.model.schema import MAX_CUFFS, MAX_JOINTS, MAX_MASSES, MAX_ROWS
 
 DH_STRIDE = 9      # a, alpha, d, offset, is_joint, cos alpha, sin alpha, cos offset, sin offset
 MASS_STRIDE = 5    # link, mass, x, y, z
-CUFF_STRIDE = 12   # link, x, y, z, ax, ay, az, joint, lever, K, B, Fmax
+CUFF_STRIDE = 14   # link, x, y, z, ax, ay, az, joint, lever, K, B, Fmax, K l/Fmax, B l/Fmax
 
 _sizes = [
     ("N_JOINTS", 1), ("N_ROWS", 1), ("N_CUFFS", 1), ("N_MASSES", 1),
@@ -24,6 +24,7 @@ _sizes = [
     ("LINK_INERTIA", MAX_JOINTS), ("MOTOR_INERTIA", MAX_JOINTS), ("FRICTION", MAX_JOINTS),
     ("KT", MAX_JOINTS), ("KE", MAX_JOINTS), ("RA", MAX_JOINTS), ("MU", MAX_JOINTS),
     ("UMAX", MAX_JOINTS), ("LA", MAX_JOINTS),
+    ("STALL", MAX_JOINTS), ("MOTOR_GAIN", MAX_JOINTS), ("BACK_EMF", MAX_JOINTS),
     ("THETA_DS", MAX_JOINTS), ("OMEGA_DS", MAX_JOINTS),
     ("THETA0", MAX_JOINTS), ("OMEGA0", MAX_JOINTS),
     ("CUFFS", MAX_CUFFS * CUFF_STRIDE),
@@ -58,6 +59,9 @@ RA = _offsets["RA"]
 MU = _offsets["MU"]
 UMAX = _offsets["UMAX"]
 LA = _offsets["LA"]
+STALL = _offsets["STALL"]            # s = mu U_max k_t / R_a (Eq. 13), N m
+MOTOR_GAIN = _offsets["MOTOR_GAIN"]  # mu k_t / R_a (Eq. 16), N m/V
+BACK_EMF = _offsets["BACK_EMF"]      # k_e mu (Eq. 15, 16), V s/rad
 THETA_DS = _offsets["THETA_DS"]
 OMEGA_DS = _offsets["OMEGA_DS"]
 THETA0 = _offsets["THETA0"]

@@ -48,9 +48,15 @@ def pack(model: Model) -> np.ndarray:
                      (L.THETA_DS, sc.theta_ds), (L.OMEGA_DS, sc.omega_ds),
                      (L.THETA0, sc.theta0), (L.OMEGA0, sc.omega0)):
         p[off:off + n] = vec
+    # per-joint motor constants the kernels would otherwise divide out at every step
+    kt, ke, Ra, mu = (np.array(v) for v in (mot.kt, mot.ke, mot.Ra, mot.mu))
+    p[L.STALL:L.STALL + n] = mot.stall_torque
+    p[L.MOTOR_GAIN:L.MOTOR_GAIN + n] = mu * kt / Ra
+    p[L.BACK_EMF:L.BACK_EMF + n] = ke * mu
     for i, c in enumerate(model.cuffs):
         p[L.CUFFS + CUFF_STRIDE * i: L.CUFFS + CUFF_STRIDE * (i + 1)] = (
-            c.link - 1, *c.position, *c.axis, c.joint - 1, c.lever, c.K, c.B, c.Fmax)
+            c.link - 1, *c.position, *c.axis, c.joint - 1, c.lever, c.K, c.B, c.Fmax,
+            c.K * c.lever / c.Fmax, c.B * c.lever / c.Fmax)
     p[L.H1], p[L.H2], p[L.CA], p[L.CB], p[L.CC], p[L.P1], p[L.P2] = (
         ctl.H1, ctl.H2, ctl.a, ctl.b, ctl.c, ctl.P1, ctl.P2)
     p[L.D_AMP], p[L.D_FREQ], p[L.D_PHASE], p[L.D_OFFSET] = (

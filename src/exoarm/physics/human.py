@@ -14,9 +14,13 @@ def saturation(x: float) -> float:
 
 
 @jit
-def human_force(theta_err: float, omega_err: float, K: float, B: float, lever: float,
+def human_force(theta_err: float, omega_err: float, k_eta: float, b_eta: float,
                 Fmax: float) -> float:
     """Force of the wearer at one cuff, Eq. (5) and (6).
+
+    ``F_H = Fmax f(eta)`` with ``eta = (K l theta_err + B l omega_err) / Fmax``; the two
+    per-cuff constants of eta are computed once per model
+    (:func:`exoarm.model.pack.pack`).
 
     Parameters
     ----------
@@ -24,12 +28,11 @@ def human_force(theta_err: float, omega_err: float, K: float, B: float, lever: f
         theta_ds - theta of the cuff's joint, rad.
     omega_err : float
         omega_ds - omega of the cuff's joint, rad/s.
-    K : float
-        Spring stiffness, N/m.
-    B : float
-        Damping, N s/m.
-    lever : float
-        Lever l_i, m.
+    k_eta : float
+        K l / Fmax: spring stiffness (N/m) times lever l (m) over the saturation force
+        (N), 1/rad.
+    b_eta : float
+        B l / Fmax: damping (N s/m) times lever over the saturation force, s/rad.
     Fmax : float
         Saturation force, N.
 
@@ -38,5 +41,4 @@ def human_force(theta_err: float, omega_err: float, K: float, B: float, lever: f
     float
         F_H, N, with |F_H| < Fmax.
     """
-    eta = (K * lever * theta_err + B * lever * omega_err) / Fmax
-    return Fmax * saturation(eta)
+    return Fmax * saturation(k_eta * theta_err + b_eta * omega_err)

@@ -1,4 +1,9 @@
-"""Saturated voltage and permanent-magnet DC motor with gearbox, Eq. (13) to (16)."""
+"""Saturated voltage and permanent-magnet DC motor with gearbox, Eq. (13) to (16).
+
+The per-joint constants ``s = mu U_max k_t / R_a`` (stall torque), ``mu k_t / R_a``
+(torque per volt) and ``k_e mu`` (back-EMF per joint speed) are computed once per model
+(:func:`exoarm.model.pack.pack`) rather than at every right-hand-side evaluation.
+"""
 
 from __future__ import annotations
 
@@ -7,31 +12,31 @@ from exoarm.physics.human import saturation
 
 
 @jit
-def stall_torque(kt: float, Ra: float, mu: float, Umax: float) -> float:
-    """Maximum allowed torque s = mu U_max k_t / R_a of Eq. (13), N m."""
-    return mu * Umax * kt / Ra
+def motor_voltage(u_c: float, stall: float, Umax: float) -> float:
+    """Control voltage U_s = U_max f(u_c / s), Eq. (13), V.
+
+    ``u_c`` is the commanded joint torque (N m), ``stall`` the stall torque
+    s = mu U_max k_t / R_a (N m, :attr:`exoarm.model.params.Motors.stall_torque`),
+    ``Umax`` the supply limit (V).
+    """
+    return Umax * saturation(u_c / stall)
 
 
 @jit
-def motor_voltage(u_c: float, kt: float, Ra: float, mu: float, Umax: float) -> float:
-    """Control voltage U_s = U_max f(u_c / s), Eq. (13), V."""
-    return Umax * saturation(u_c / stall_torque(kt, Ra, mu, Umax))
-
-
-@jit
-def motor_torque(U: float, omega: float, kt: float, ke: float, Ra: float, mu: float) -> float:
+def motor_torque(U: float, omega: float, gain: float, back_emf: float) -> float:
     """Joint torque of a motor with negligible inductance, Eq. (16), N m.
 
-    ``u_M = mu (U - k_e mu omega) k_t / R_a``; ``omega`` is the joint speed, rad/s.
+    ``u_M = mu (U - k_e mu omega) k_t / R_a`` with ``gain = mu k_t / R_a`` (N m/V) and
+    ``back_emf = k_e mu`` (V s/rad); ``omega`` is the joint speed, rad/s.
     """
-    return mu * (U - ke * mu * omega) * kt / Ra
+    return gain * (U - back_emf * omega)
 
 
 @jit
-def current_rate(U: float, current: float, omega: float, ke: float, Ra: float, La: float,
-                 mu: float) -> float:
-    """dI_a/dt of Eq. (15) for L_a > 0, A/s."""
-    return (U - Ra * current - ke * mu * omega) / La
+def current_rate(U: float, current: float, omega: float, back_emf: float, Ra: float,
+                 La: float) -> float:
+    """dI_a/dt of Eq. (15) for L_a > 0, A/s: ``(U - R_a I_a - k_e mu omega) / L_a``."""
+    return (U - Ra * current - back_emf * omega) / La
 
 
 @jit

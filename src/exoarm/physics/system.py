@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from exoarm._jit import jit, jit_alloc
+from exoarm._jit import jit, jit_alloc, jit_call
 from exoarm.model import layout as L
 from exoarm.model.schema import MAX_JOINTS
 from exoarm.physics.controller import (
@@ -153,7 +153,7 @@ def outputs(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.ndarra
         jc = int(p[b + 7])
         th_err = p[L.THETA_DS + jc] - y[jc]
         om_err = p[L.OMEGA_DS + jc] - y[n + jc]
-        F_H = human_force(th_err, om_err, p[b + 9], p[b + 10], p[b + 8], p[b + 11])
+        F_H = human_force(th_err, om_err, p[b + 12], p[b + 13], p[b + 11])
         F_ds = desired_force(th_err, om_err, w[W_G + jc], p[L.CA], p[L.CB], p[L.CC])
         F_ms = measured_force(F_H, F_d, p[L.P1], p[L.P2])
         e_F = F_ds - F_ms
@@ -176,34 +176,34 @@ def outputs(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.ndarra
     has_L = p[L.HAS_INDUCTANCE] != 0.0
     for j in range(n):
         o = W_JNT + 6 * j
-        kt, ke, Ra, mu = p[L.KT + j], p[L.KE + j], p[L.RA + j], p[L.MU + j]
+        gain, emf = p[L.MOTOR_GAIN + j], p[L.BACK_EMF + j]
         omega = y[n + j]
         u_C = 0.0
         U = 0.0
         if active:
             u_C = control_torque(w[o + JOINT_UE], p[L.THETA_DS + j] - y[j], p[L.H1], p[L.H2])
-            U = motor_voltage(u_C, kt, Ra, mu, p[L.UMAX + j])
+            U = motor_voltage(u_C, p[L.STALL + j], p[L.UMAX + j])
         powered = active or shorted
         if has_L:
             La = p[L.LA + j]
             cur = y[2 * n + j]
             if powered and La > 0.0:
-                u_M = current_torque(cur, kt, mu)
-                dy[2 * n + j] = current_rate(U, cur, omega, ke, Ra, La, mu)
+                u_M = current_torque(cur, p[L.KT + j], p[L.MU + j])
+                dy[2 * n + j] = current_rate(U, cur, omega, emf, p[L.RA + j], La)
             elif powered:
-                u_M = motor_torque(U, omega, kt, ke, Ra, mu)
+                u_M = motor_torque(U, omega, gain, emf)
                 dy[2 * n + j] = 0.0
             else:
                 u_M = 0.0
                 dy[2 * n + j] = 0.0
         else:
-            u_M = motor_torque(U, omega, kt, ke, Ra, mu) if powered else 0.0
+            u_M = motor_torque(U, omega, gain, emf) if powered else 0.0
         w[o + JOINT_UC], w[o + JOINT_US], w[o + JOINT_UM] = u_C, U, u_M
         w[o + JOINT_TAU] = (u_M + w[o + JOINT_UH] - w[W_C + j] - w[W_G + j]
                             - p[L.FRICTION + j] * omega)
 
 
-@jit
+@jit_call
 def evaluate(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.ndarray,
              stage2: bool) -> bool:
     """Right-hand side dy/dt of the closed loop at time t (s), Eq. (3); outputs into w.

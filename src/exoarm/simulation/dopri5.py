@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from exoarm._jit import jit
+from exoarm._jit import jit_call
 from exoarm.model import layout as L
 from exoarm.physics import system
 from exoarm.simulation import sampling as S
@@ -53,7 +53,7 @@ P = np.array([
 POW = 1.0 / 5.0
 
 
-@jit
+@jit_call
 def _interpolate(y: np.ndarray, k1: np.ndarray, k3: np.ndarray, k4: np.ndarray,
                  k5: np.ndarray, k6: np.ndarray, k7: np.ndarray, h: float, theta: float,
                  out: np.ndarray) -> None:
@@ -72,7 +72,7 @@ def _interpolate(y: np.ndarray, k1: np.ndarray, k3: np.ndarray, k4: np.ndarray,
                              + b6 * k6[i] + b7 * k7[i])
 
 
-@jit
+@jit_call
 def dopri5(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: float,
            t1: float, store: bool, Y_out: np.ndarray, acc: np.ndarray,
            cnt: np.ndarray, info: np.ndarray, stage2: bool) -> int:

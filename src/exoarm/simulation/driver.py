@@ -10,7 +10,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from exoarm._jit import jit, jit_alloc
+from exoarm._jit import jit_alloc, jit_call
 from exoarm.model import layout as L
 from exoarm.physics import system
 from exoarm.physics.workspace import new_workspace_jit
@@ -19,7 +19,7 @@ from exoarm.simulation.dopri5 import dopri5
 from exoarm.simulation.rk4 import rk4
 
 
-@jit
+@jit_call
 def _segment(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: float,
              t1: float, store: bool, Y_out: np.ndarray, acc: np.ndarray,
              cnt: np.ndarray, info: np.ndarray, stage2: bool) -> int:

@@ -10,13 +10,13 @@ import math
 
 import numpy as np
 
-from exoarm._jit import jit
+from exoarm._jit import jit_call
 from exoarm.model import layout as L
 from exoarm.physics import system
 from exoarm.simulation import sampling as S
 
 
-@jit
+@jit_call
 def rk4(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: float, t1: float,
         store: bool, Y_out: np.ndarray, acc: np.ndarray, cnt: np.ndarray,
         info: np.ndarray, stage2: bool) -> int:

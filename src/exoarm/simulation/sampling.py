@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from exoarm._jit import jit
+from exoarm._jit import jit, jit_call
 from exoarm.model import layout as L
 from exoarm.model.schema import MAX_CUFFS, MAX_JOINTS
 from exoarm.physics import system
@@ -50,7 +50,7 @@ def _accumulate(p: np.ndarray, w: np.ndarray, acc: np.ndarray, base: int,
     acc[count] += 1.0
 
 
-@jit
+@jit_call
 def sample(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, scratch: np.ndarray, k: int,
            store: bool, Y_out: np.ndarray, acc: np.ndarray) -> None:
     """At grid sample k (time t, state y): add the cuff forces and joint errors to the
@@ -70,7 +70,7 @@ def sample(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, scratch: np.nd
             Y_out[k, i] = y[i]
 
 
-@jit
+@jit_call
 def grid_outputs(p: np.ndarray, t: np.ndarray, Y: np.ndarray, w: np.ndarray,
                  scratch: np.ndarray, O_out: np.ndarray) -> None:
     """Every output signal at the stored states: O_out[k] holds, per cuff, F_H, F_ds,
@@ -89,7 +89,7 @@ def grid_outputs(p: np.ndarray, t: np.ndarray, Y: np.ndarray, w: np.ndarray,
                 col += 1
 
 
-@jit
+@jit_call
 def accumulate_refined(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray,
                        scratch: np.ndarray, acc: np.ndarray) -> None:
     """Add e_F^2 at one of ode45's own output points (its ``Refine`` points)."""
