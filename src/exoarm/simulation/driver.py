@@ -64,8 +64,17 @@ def integrate(p: np.ndarray, store: bool, Y_out: np.ndarray,
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
 def integrate_batch(P: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
-                    status: np.ndarray) -> None:
-    """Simulate every row of P in parallel (metrics only, nothing stored)."""
+                    status: np.ndarray, threads: int) -> None:
+    """Simulate every row of P in parallel (metrics only, nothing stored).
+
+    Thread k of T (``threads``, as set by ``numba.set_num_threads``) takes rows k, k + T,
+    k + 2T, ...: a plain ``prange`` over the rows hands each thread one contiguous block,
+    and neighbouring rows often cost alike (an optimizer's population sorted by rank),
+    which left one core idle for a fifth of a BCMO run.
+    """
     dummy = np.zeros((1, 1))
-    for b in numba.prange(P.shape[0]):
-        status[b] = integrate(P[b], False, dummy, acc[b], cnt[b], info[b])
+    B = P.shape[0]
+    T = max(1, min(threads, B))
+    for k in numba.prange(T):
+        for b in range(k, B, T):
+            status[b] = integrate(P[b], False, dummy, acc[b], cnt[b], info[b])

@@ -149,7 +149,7 @@ def simulate_batch(model: Model,
     numba.set_num_threads(threads)
     try:
         t0 = time.perf_counter()
-        integrate_batch(P, acc, cnt, info, status)
+        integrate_batch(P, acc, cnt, info, status, threads)
         wall = time.perf_counter() - t0
     finally:
         numba.set_num_threads(previous)
