@@ -115,3 +115,28 @@ def test_link3_force_axis_readings(paper):
     y_torque = J[2].T @ R[2] @ [0, 1, 0]
     assert z_torque[1:] == pytest.approx([0, 0, 0], abs=1e-12) and abs(z_torque[0]) > 0.1
     np.testing.assert_allclose(y_torque, [0, A2 * np.cos(0.6) + L3, L3, 0], atol=1e-12)
+
+
+def test_compose_dh_is_the_matrix_product_of_eq_1():
+    """The written-out frame update equals F @ A for the 4x4 D-H matrix of Eq. (1),
+    built here with NumPy from the textbook definition."""
+    from exoarm.physics.kinematics import compose_dh
+
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        q, _r = np.linalg.qr(rng.normal(size=(3, 3)))
+        F = np.eye(4)
+        F[:3, :3], F[:3, 3] = q, rng.normal(size=3)
+        a, alpha, d, theta = rng.normal(size=4)
+        A = np.array([
+            [np.cos(theta), -np.sin(theta) * np.cos(alpha), np.sin(theta) * np.sin(alpha),
+             a * np.cos(theta)],
+            [np.sin(theta), np.cos(theta) * np.cos(alpha), -np.cos(theta) * np.sin(alpha),
+             a * np.sin(theta)],
+            [0.0, np.sin(alpha), np.cos(alpha), d],
+            [0.0, 0.0, 0.0, 1.0]])
+        want = F @ A
+        got = compose_dh(tuple(F[:3, :3].ravel()) + tuple(F[:3, 3]), a, np.cos(alpha),
+                         np.sin(alpha), d, np.cos(theta), np.sin(theta))
+        np.testing.assert_allclose(got[:9], want[:3, :3].ravel(), atol=1e-12)
+        np.testing.assert_allclose(got[9:], want[:3, 3], atol=1e-12)
