@@ -18,33 +18,6 @@ from exoarm.physics.workspace import W_CS, W_O, W_R, origin, rot
 
 
 @jit
-def dh_matrix(a: float, ca: float, sa: float, d: float, ct: float, st: float) -> tuple:
-    """Homogeneous transform of one D-H row, Eq. (1).
-
-    Parameters
-    ----------
-    a : float
-        Link length, m.
-    ca, sa : float
-        Cosine and sine of the link twist alpha.
-    d : float
-        Link offset, m.
-    ct, st : float
-        Cosine and sine of the row's angle theta (joint angle plus offset).
-
-    Returns
-    -------
-    tuple
-        ``(r00, r01, r02, r10, r11, r12, r20, r21, r22, px, py, pz)``: rotation row-major,
-        then translation in m.
-    """
-    return (ct, -st * ca, st * sa,
-            st, ct * ca, -ct * sa,
-            0.0, sa, ca,
-            a * ct, a * st, d)
-
-
-@jit
 def cross(ax: float, ay: float, az: float, bx: float, by: float, bz: float) -> tuple:
     """Cross product a x b of two 3-vectors given by components."""
     return (ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx)
@@ -74,7 +47,10 @@ def compose_dh(F: tuple, a: float, ca: float, sa: float, d: float, ct: float,
                st: float) -> tuple:
     """Frame F (rotation row-major, then origin in m) right-multiplied by one D-H row.
 
-    The same product as ``F @ dh_matrix(...)`` written out column by column: with the
+    The row's transform, Eq. (1), has rotation columns (ct, st, 0), (-st ca, ct ca, sa),
+    (st sa, -ct sa, ca) and translation (a ct, a st, d); ``a``, ``d`` in m, ``ca``, ``sa``
+    the cosine and sine of the twist, ``ct``, ``st`` those of the row's angle. The
+    product is written out column by column: with the
     columns x, y, z of F's rotation, the new x is ``u = ct x + st y``, the new y is
     ``ca v + sa z`` and the new z is ``ca z - sa v`` with ``v = ct y - st x``, and the
     origin moves by ``a u + d z``.
