@@ -2,11 +2,21 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
+from typing import Any
+
 import numpy as np
 
 from exoarm.model import layout as L
 from exoarm.model.layout import CUFF_STRIDE, DH_STRIDE, MASS_STRIDE
 from exoarm.model.params import Model
+from exoarm.model.schema import check_controller_value
+
+# Controller fields: each is one packed number, validated only as a finite number, and
+# enters no other packed value. A batch that varies only these is packed once.
+CONTROLLER_SLOTS = {"controller.H1": L.H1, "controller.H2": L.H2, "controller.a": L.CA,
+                    "controller.b": L.CB, "controller.c": L.CC, "controller.P1": L.P1,
+                    "controller.P2": L.P2}
 
 
 def pack(model: Model) -> np.ndarray:
@@ -65,3 +75,23 @@ def pack(model: Model) -> np.ndarray:
     p[L.RTOL], p[L.ATOL], p[L.DT] = so.rtol, so.atol, so.dt
     p[L.SUBSTEPS], p[L.MAX_STEPS], p[L.REFINE] = so.substeps, so.max_steps, so.refine
     return p
+
+
+def pack_batch(model: Model, rows: Sequence[Mapping[str, Any]]) -> np.ndarray:
+    """One packed vector per override mapping, shape (len(rows), ``layout.SIZE``).
+
+    Rows that override only controller fields (an optimizer's gains) are the model's
+    packed vector with those slots set, after the check :func:`build_model` would apply;
+    any other row is a re-validated ``model.with_overrides(row)`` packed anew. Both give
+    the same vector (``tests/model/test_schema.py``).
+    """
+    base = pack(model)
+    P = np.empty((len(rows), L.SIZE))
+    for b, row in enumerate(rows):
+        if all(path in CONTROLLER_SLOTS for path in row):
+            P[b] = base
+            for path, value in row.items():
+                P[b, CONTROLLER_SLOTS[path]] = check_controller_value(model.name, path, value)
+        else:
+            P[b] = pack(model.with_overrides(row))
+    return P

@@ -159,6 +159,12 @@ class _Checker:
         return value
 
 
+def check_controller_value(origin: str, path: str, value: Any) -> float:
+    """Validate a new value of one controller field (``"controller.H1"``, ...) exactly as
+    :func:`build_model` does: a finite number. For batches that vary only gains."""
+    return _Checker(origin).number(value, path)
+
+
 def build_model(raw: Mapping[str, Any], *, origin: str = "model",
                 check_inertia: bool = True) -> Model:
     """Validate a model mapping (parsed TOML) and build the frozen model.

@@ -12,7 +12,8 @@ import numpy as np
 
 from exoarm.errors import SimulationError
 from exoarm.metrics import Metrics, metrics_from_sums
-from exoarm.model.pack import pack
+from exoarm.model import layout as L
+from exoarm.model.pack import pack, pack_batch
 from exoarm.model.params import Model
 from exoarm.physics.system import state_size
 from exoarm.simulation import sampling as S
@@ -28,10 +29,9 @@ _STATUS_TEXT = {
 }
 
 
-def _message(model: Model, status: int, info: np.ndarray) -> str:
+def _message(n: int, status: int, info: np.ndarray) -> str:
     if status == S.OK:
         return _STATUS_TEXT[S.OK]
-    n = model.n_joints
     where = ""
     idx = int(info[1])
     if idx >= 0:
@@ -76,7 +76,7 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
     t0 = time.perf_counter()
     status = int(integrate(p, True, Y, acc, cnt, info))
     wall = time.perf_counter() - t0
-    message = _message(model, status, info)
+    message = _message(model.n_joints, status, info)
     if status != S.OK and check:
         raise SimulationError(f"{model.name}: {message}")
     n, nc = model.n_joints, len(model.cuffs)
@@ -133,12 +133,11 @@ def simulate_batch(model: Model,
     rows = _as_rows(overrides)
     if not rows:
         raise ValueError("simulate_batch: no runs given")
-    models = [model.with_overrides(r) if r else model for r in rows]
-    shapes = {(m.n_joints, len(m.cuffs)) for m in models}
+    P = pack_batch(model, rows)
+    shapes = {(int(r[L.N_JOINTS]), int(r[L.N_CUFFS])) for r in P}
     if len(shapes) != 1:
         raise ValueError("simulate_batch: every run must have the same joints and cuffs")
     n, nc = shapes.pop()
-    P = np.stack([pack(m) for m in models])
     B = len(rows)
     acc = np.zeros((B, S.ACC_SIZE))
     cnt = np.zeros((B, S.CNT_SIZE), dtype=np.int64)
@@ -162,5 +161,5 @@ def simulate_batch(model: Model,
         rms_theta_error=np.array([m.rms_theta_error for m in mets]),
         final_error=np.array([m.final_error for m in mets]),
         peak_error=np.array([m.peak_error for m in mets]),
-        status=status, messages=[_message(models[b], int(status[b]), info[b]) for b in range(B)],
+        status=status, messages=[_message(n, int(status[b]), info[b]) for b in range(B)],
         nfev=cnt[:, S.CNT_NFEV].copy(), wall_time=wall, metrics=mets)
