@@ -8,8 +8,10 @@ Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for bot
 (b) 500 simulations with different gains through ``exoarm.simulate_batch``;
 (c) the same single case through ``benchmarks/paper_numpy.py`` (NumPy + solve_ivp RK45,
     t_eval on the 1 kHz grid);
-(d) the paper's optimization: BCMO, NP = 50, MaxGen = 10 (550 simulations) over
-    H1, H2 in [1, 500], objective RMS(e_F4), batches through ``simulate_batch``;
+(d) the paper's optimization: BCMO, NP = 50, MaxGen = 10 (550 evaluations) over
+    H1, H2 in [1, 500], objective RMS(e_F4), batches through ``simulate_batch``; a
+    point BCMO visits again (it clips to the box, so corners recur) is not simulated
+    again;
 
 and prints each time with the ratio (c)/(a). Compilation is measured apart, in fresh
 processes: one with an empty kernel cache (compile) and one with the cache it left
@@ -87,11 +89,11 @@ def main() -> None:
     from exoarm.optimization.bcmo import BCMO, run
     from exoarm.reports.optimization_study import BOX, objective_batch
 
-    evaluate = objective_batch(model)
     opt = {}
 
     def paper_optimization() -> None:
-        opt["r"] = run(BCMO(BOX, np_=50, generations=10, seed=0), evaluate)
+        # a fresh objective each time: it remembers the gain pairs it has simulated
+        opt["r"] = run(BCMO(BOX, np_=50, generations=10, seed=0), objective_batch(model))
 
     d_med, d_min = _median(paper_optimization, max(1, rep // 3))
 
@@ -107,7 +109,8 @@ def main() -> None:
     print(f"(c) SciPy solve_ivp + NumPy:   median {c_med:8.3f} s   (min {c_min:.3f}), "
           f"{ref.nfev} evaluations")
     print(f"(d) paper optimization, BCMO:  median {d_med:8.3f} s   (min {d_min:.3f}), "
-          f"{opt['r'].nfev} simulations, best RMS(e_F4) {opt['r'].fun:.4f} N at "
+          f"{opt['r'].nfev} evaluations ({len(np.unique(opt['r'].X, axis=0))} distinct, "
+          f"each simulated once), best RMS(e_F4) {opt['r'].fun:.4f} N at "
           f"H1 = {opt['r'].x[0]:.1f}, H2 = {opt['r'].x[1]:.1f}")
     print(f"ratio (c)/(a) = {c_med / a_med:.0f}   [target >= 200]")
     print(f"targets: (a) <= 10 ms -> {'met' if a_med <= 0.010 else 'missed'}; "

@@ -54,12 +54,26 @@ STUDY_TOL = {"solver.rtol": 1e-6, "solver.atol": 1e-6}
 
 
 def objective_batch(model: Model, workers: int | None = None) -> Callable[[np.ndarray], np.ndarray]:
-    """(k, 2) gain pairs -> RMS(e_F4) (N) of each, +inf for a failed run."""
+    """(k, 2) gain pairs -> RMS(e_F4) (N) of each, +inf for a failed run.
+
+    A simulation is a deterministic function of its gains, so a pair met before is
+    answered from memory and each new pair is simulated once: BCMO clips its moves to
+    the box and lands on the same corners again and again (59 of the 550 points of the
+    paper's run with seed 0 repeat an earlier one, 46 of them (1, 500)).
+    """
+    seen: dict[tuple[float, float], float] = {}
+
     def evaluate(pts: np.ndarray) -> np.ndarray:
-        pts = np.atleast_2d(pts)
-        b = simulate_batch(model, {"controller.H1": pts[:, 0], "controller.H2": pts[:, 1]},
-                           workers=workers)
-        return np.where(b.status == 0, b.rms_eF[:, 3], np.inf)
+        pts = np.atleast_2d(np.asarray(pts, dtype=float))
+        keys = [(float(h1), float(h2)) for h1, h2 in pts]
+        new = list(dict.fromkeys(k for k in keys if k not in seen))
+        if new:
+            X = np.array(new)
+            b = simulate_batch(model, {"controller.H1": X[:, 0], "controller.H2": X[:, 1]},
+                               workers=workers)
+            seen.update(zip(new, np.where(b.status == 0, b.rms_eF[:, 3], np.inf).tolist(),
+                            strict=True))
+        return np.array([seen[k] for k in keys])
 
     return evaluate
 

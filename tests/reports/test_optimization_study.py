@@ -1,0 +1,29 @@
+"""The study's objective: RMS(e_F4) by simulation, each distinct gain pair simulated once."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import exoarm
+from exoarm.reports import optimization_study as study
+
+
+def test_repeated_gains_are_answered_without_simulating_again(paper, monkeypatch):
+    model = paper.with_overrides({"scenario.T": 0.5})
+    rows: list[int] = []
+    real = study.simulate_batch
+
+    def counting(m, overrides, **kw):
+        rows.append(len(overrides["controller.H1"]))
+        return real(m, overrides, **kw)
+
+    monkeypatch.setattr(study, "simulate_batch", counting)
+    f = study.objective_batch(model, workers=1)
+    first = f(np.array([[1.0, 500.0], [250.0, 30.0], [1.0, 500.0]]))
+    again = f(np.array([[250.0, 30.0], [1.0, 500.0], [7.0, 8.0]]))
+    assert rows == [2, 1]  # two distinct pairs, then only the new one
+    direct = exoarm.simulate_batch(model, [{"controller.H1": 1.0, "controller.H2": 500.0},
+                                           {"controller.H1": 250.0, "controller.H2": 30.0}])
+    assert first[0] == first[2] == again[1] == direct.rms_eF[0, 3]
+    assert first[1] == again[0] == direct.rms_eF[1, 3]
+    assert first[0] != first[1]
