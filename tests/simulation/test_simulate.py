@@ -51,6 +51,19 @@ def test_metrics_accumulated_in_the_loop_equal_the_signals(paper):
     assert np.all(np.abs(r.U_s) < 12.0)
 
 
+def test_threads_simulate_every_row_exactly_once(paper, rng):
+    # rows are handed out one at a time to whichever thread is free: none may be skipped
+    # (its sums would stay 0) or taken twice (its counters would double)
+    model = paper.with_overrides({"scenario.T": 0.3})
+    gains = rng.uniform(1.0, 500.0, size=(11, 2))
+    rows = [{"controller.H1": h1, "controller.H2": h2} for h1, h2 in gains]
+    batch = exoarm.simulate_batch(model, rows, workers=2)
+    for i, row in enumerate(rows):
+        single = exoarm.simulate(model, overrides=row)
+        assert batch.nfev[i] == single.stats.nfev
+        np.testing.assert_array_equal(batch.rms_eF[i], single.metrics.rms_eF)
+
+
 def test_batch_equals_single_runs(paper):
     gains = [(101.0, 343.0), (20.0, 450.0), (300.0, 10.0)]
     batch = exoarm.simulate_batch(paper, [{"controller.H1": h1, "controller.H2": h2}

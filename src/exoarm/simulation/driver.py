@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numba
 import numpy as np
+from numba.core import cgutils, types
+from numba.extending import intrinsic
 
 from exoarm._jit import jit_alloc, jit_call
 from exoarm.model import layout as L
@@ -62,19 +64,38 @@ def integrate(p: np.ndarray, store: bool, Y_out: np.ndarray,
     return _segment(p, w, buf, y, t_sw, T, store, Y_out, acc, cnt, info, True)
 
 
+@intrinsic
+def _take_next(typingctx, counter):  # noqa: ARG001 (Numba's intrinsic signature)
+    """Atomically add 1 to counter[0] and return its previous value (int64)."""
+    sig = types.int64(counter)
+
+    def codegen(context, builder, signature, args):
+        aryty = signature.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary,
+                                       [context.get_constant(types.intp, 0)])
+        one = context.get_constant(types.int64, 1)
+        return builder.atomic_rmw("add", ptr, one, "monotonic")
+
+    return sig, codegen
+
+
 @numba.njit(cache=True, parallel=True, error_model="numpy")
 def integrate_batch(P: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
                     status: np.ndarray, threads: int) -> None:
     """Simulate every row of P in parallel (metrics only, nothing stored).
 
-    Thread k of T (``threads``, as set by ``numba.set_num_threads``) takes rows k, k + T,
-    k + 2T, ...: a plain ``prange`` over the rows hands each thread one contiguous block,
-    and neighbouring rows often cost alike (an optimizer's population sorted by rank),
-    which left one core idle for a fifth of a BCMO run.
+    Each of the ``threads`` threads (as set by ``numba.set_num_threads``) takes the next
+    row not yet taken, until none is left: runs differ in cost by 10x (stiff gains take
+    more steps), so any fixed split of the rows leaves a core idle at the end of a batch
+    (a plain ``prange`` block split for a fifth of a BCMO run).
     """
     dummy = np.zeros((1, 1))
     B = P.shape[0]
     T = max(1, min(threads, B))
-    for k in numba.prange(T):
-        for b in range(k, B, T):
+    counter = np.zeros(1, dtype=np.int64)
+    for _ in numba.prange(T):
+        b = _take_next(counter)
+        while b < B:
             status[b] = integrate(P[b], False, dummy, acc[b], cnt[b], info[b])
+            b = _take_next(counter)
