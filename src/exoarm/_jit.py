@@ -21,8 +21,8 @@ _HERE = Path(__file__).parent
 _KERNEL_FILES = ("_jit.py", "model/layout.py", "model/schema.py", "physics/controller.py",
                  "physics/human.py", "physics/kinematics.py", "physics/motor.py",
                  "physics/paper_dynamics.py", "physics/rigid_body.py", "physics/system.py",
-                 "physics/workspace.py", "simulation/dopri5.py", "simulation/driver.py",
-                 "simulation/rk4.py", "simulation/sampling.py")
+                 "physics/trig.py", "physics/workspace.py", "simulation/dopri5.py",
+                 "simulation/driver.py", "simulation/rk4.py", "simulation/sampling.py")
 
 
 def _source_hash() -> str:
@@ -44,8 +44,8 @@ def _no_alias(flags):  # numba.core.compiler.Flags -> Flags
     return flags
 
 
-def _kernel(func: Callable, *, inline: bool) -> numba.core.registry.CPUDispatcher:
-    disp = numba.njit(**_OPTIONS, forceinline=inline)(func)
+def _kernel(func: Callable, *, inline: bool, **extra) -> numba.core.registry.CPUDispatcher:
+    disp = numba.njit(**_OPTIONS, forceinline=inline, **extra)(func)
     # Numba's own switch for LLVM ``noalias`` on array arguments (what it uses for
     # ufunc kernels) has no decorator option; the dispatcher's compiler hook sets it.
     disp._compiler._customize_flags = _no_alias
@@ -63,6 +63,13 @@ def jit(func: Callable) -> numba.core.registry.CPUDispatcher:
     disjoint rows of one buffer).
     """
     return _kernel(func, inline=True)
+
+
+def jit_fma(func: Callable) -> numba.core.registry.CPUDispatcher:
+    """As :func:`jit`, and LLVM may contract ``a * b + c`` into one fused multiply-add
+    (rounded once, not twice): for the polynomials of :mod:`exoarm.physics.trig`, where
+    a chain of separate multiplies and adds doubled the latency."""
+    return _kernel(func, inline=True, fastmath={"contract"})
 
 
 def jit_call(func: Callable) -> numba.core.registry.CPUDispatcher:

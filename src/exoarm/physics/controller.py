@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import math
-
 from exoarm._jit import jit
+from exoarm.physics import trig
 
 
 @jit
@@ -22,7 +21,7 @@ def desired_force(theta_err: float, omega_err: float, gravity_torque: float, a: 
 def disturbance(t: float, amplitude: float, frequency: float, phase: float,
                 offset: float) -> float:
     """Measurement disturbance F_d(t) = offset + amplitude sin(frequency t + phase), N."""
-    return offset + amplitude * math.sin(frequency * t + phase)
+    return offset + amplitude * trig.sin(frequency * t + phase)
 
 
 @jit

@@ -8,12 +8,11 @@ z axis of frame j, through its origin.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from exoarm._jit import jit
 from exoarm.model import layout as L
+from exoarm.physics.trig import sincos
 from exoarm.physics.workspace import W_CS, W_O, W_R, origin, rot
 
 
@@ -27,8 +26,9 @@ def cross(ax: float, ay: float, az: float, bx: float, by: float, bz: float) -> t
 def joint_trig(y: np.ndarray, n: int, w: np.ndarray) -> None:
     """cos and sin of the joint angles y[0..n-1], the only trigonometry of a state."""
     for j in range(n):
-        w[W_CS + 2 * j] = math.cos(y[j])
-        w[W_CS + 2 * j + 1] = math.sin(y[j])
+        s, c = sincos(y[j])
+        w[W_CS + 2 * j] = c
+        w[W_CS + 2 * j + 1] = s
 
 
 @jit
