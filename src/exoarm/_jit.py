@@ -36,7 +36,8 @@ def _source_hash() -> str:
 CACHE_DIR = Path(os.environ.get("EXOARM_CACHE_DIR", Path.home() / ".cache" / "exoarm"))
 numba.config.CACHE_DIR = str(CACHE_DIR / f"numba-{_source_hash()}")
 
-_OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True, "_nrt": False}
+_OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True, "_nrt": False,
+            "fastmath": {"contract"}}
 
 
 def _no_alias(flags):  # numba.core.compiler.Flags -> Flags
@@ -44,8 +45,8 @@ def _no_alias(flags):  # numba.core.compiler.Flags -> Flags
     return flags
 
 
-def _kernel(func: Callable, *, inline: bool, **extra) -> numba.core.registry.CPUDispatcher:
-    disp = numba.njit(**_OPTIONS, forceinline=inline, **extra)(func)
+def _kernel(func: Callable, *, inline: bool) -> numba.core.registry.CPUDispatcher:
+    disp = numba.njit(**_OPTIONS, forceinline=inline)(func)
     # Numba's own switch for LLVM ``noalias`` on array arguments (what it uses for
     # ufunc kernels) has no decorator option; the dispatcher's compiler hook sets it.
     disp._compiler._customize_flags = _no_alias
@@ -58,18 +59,14 @@ def jit(func: Callable) -> numba.core.registry.CPUDispatcher:
     On-disk caching, NumPy error semantics, no GIL; no reference counting of array
     arguments (Numba's runtime would otherwise increment and decrement the count of
     every array passed to every call, which cost more than the physics itself); LLVM
-    ``alwaysinline``; and array arguments marked ``noalias``: a kernel must never be
-    given two views of overlapping memory (every caller passes distinct arrays or
-    disjoint rows of one buffer).
+    ``alwaysinline``; ``a * b + c`` may be contracted into one fused multiply-add,
+    rounded once instead of twice (the only fast-math freedom: no reassociation, no
+    assumptions about inf or nan; it made a batch ~10 % faster, the polynomials of
+    :mod:`~exoarm.physics.trig` twice as short in latency); and array arguments marked
+    ``noalias``: a kernel must never be given two views of overlapping memory (every
+    caller passes distinct arrays or disjoint rows of one buffer).
     """
     return _kernel(func, inline=True)
-
-
-def jit_fma(func: Callable) -> numba.core.registry.CPUDispatcher:
-    """As :func:`jit`, and LLVM may contract ``a * b + c`` into one fused multiply-add
-    (rounded once, not twice): for the polynomials of :mod:`exoarm.physics.trig`, where
-    a chain of separate multiplies and adds doubled the latency."""
-    return _kernel(func, inline=True, fastmath={"contract"})
 
 
 def jit_call(func: Callable) -> numba.core.registry.CPUDispatcher:

@@ -4,7 +4,7 @@ Every right-hand-side evaluation needs the sine and cosine of each joint angle a
 sine of the disturbance's phase. Called through the C library, those were ~18 % of the
 instructions of a simulation: a call per value, ~90 instructions each, and every live
 floating-point register saved around each call. Here they are short polynomials that
-LLVM inlines, evaluated by Estrin's scheme with fused multiply-adds (``jit_fma``) so
+LLVM inlines, evaluated by Estrin's scheme with fused multiply-adds (see :func:`exoarm._jit.jit`) so
 that their dependency chains stay short: the right-hand side waits on them first.
 Single-thread batch of 60 paper runs: 0.58 s with the C library, 0.55 s with these.
 
@@ -24,7 +24,7 @@ import math
 import struct
 from fractions import Fraction
 
-from exoarm._jit import jit_fma
+from exoarm._jit import jit
 
 # pi to 75 digits (a mathematical constant, not a model parameter)
 _PI = Fraction("3.14159265358979323846264338327950288419716939937510582097494459230781640629")
@@ -54,7 +54,7 @@ C1, C2, C3 = 0.041666666666666664, -0.0013888888888887398, 2.480158729876569e-05
 C4, C5, C6 = -2.7557317271729793e-07, 2.08761462684032e-09, -1.1382632425521717e-11
 
 
-@jit_fma
+@jit
 def _sin_poly(r: float, z: float) -> float:
     """sin r for |r| <= pi/4, z = r^2 (Estrin's scheme: short dependency chains)."""
     z2 = z * z
@@ -62,7 +62,7 @@ def _sin_poly(r: float, z: float) -> float:
     return r + (r * z) * g
 
 
-@jit_fma
+@jit
 def _cos_poly(z: float) -> float:
     """cos r for |r| <= pi/4, z = r^2; ``1 - z/2`` is kept with its rounding error."""
     z2 = z * z
@@ -72,7 +72,7 @@ def _cos_poly(z: float) -> float:
     return w + (((1.0 - w) - hz) + z2 * g)
 
 
-@jit_fma
+@jit
 def _reduce(x: float) -> tuple:
     """(r, q): x = k pi/2 + r with |r| <= pi/4 (to rounding) and q = k mod 4."""
     k = math.floor(x * TWO_OVER_PI + 0.5)
@@ -80,7 +80,7 @@ def _reduce(x: float) -> tuple:
     return r, int(k) & 3
 
 
-@jit_fma
+@jit
 def sincos(x: float) -> tuple:
     """(sin x, cos x) of an angle x in rad."""
     if not abs(x) < LIMIT:
@@ -97,7 +97,7 @@ def sincos(x: float) -> tuple:
     return -c, s
 
 
-@jit_fma
+@jit
 def sin(x: float) -> float:
     """sin x of an angle x in rad."""
     if not abs(x) < LIMIT:
