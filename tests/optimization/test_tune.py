@@ -96,6 +96,20 @@ def test_tune_matches_bcmo_on_the_same_values(paper):
     np.testing.assert_array_equal(r.X, ref.X)
     np.testing.assert_allclose(r.F, ref.F, rtol=1e-12)
     assert r.best_objective == pytest.approx(ref.fun, rel=1e-12)
+    assert r.simulated == len(np.unique(r.X, axis=0))
+
+
+def test_a_repeated_point_is_copied_not_simulated(paper):
+    # in one variable, BCMO's clipped moves land on the box's ends again and again
+    model = paper.with_overrides({"scenario.T": 0.2})
+    obj = parse_objective("rms_eF4", 4)
+    r = tune(model, parse_variables("controller.H1=1:500"), obj, np_=6, generations=3,
+             seed=0, workers=1, progress=lambda s: None)
+    distinct, where = np.unique(r.X, axis=0, return_inverse=True)
+    assert r.evaluations == 24 and r.simulated == len(distinct) < 24
+    for k, x in enumerate(distinct):  # the same point always has the same value
+        f = exoarm.simulate(model, overrides={"controller.H1": x[0]})
+        assert np.all(r.F[where.ravel() == k] == f.metrics.rms_eF[3])
 
 
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
@@ -123,7 +137,9 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path, sig):
     out, err = again.communicate(timeout=600)
     assert again.returncode == 0, err
     res = json.loads(out)
-    assert res["simulated_now"] == 110 - n_before
+    X = evaluations(tmp_path / "full")[:, :2]  # repeats of an earlier point are copied
+    new = [i for i in range(n_before, 110) if not any((X[:i] == X[i]).all(axis=1))]
+    assert res["simulated_now"] == len(new)
     assert res["best"] == ref["best"] and res["best_objective"] == ref["best_objective"]
     np.testing.assert_array_equal(evaluations(tmp_path / "part"), evaluations(tmp_path / "full"))
     assert stored(store) == 110

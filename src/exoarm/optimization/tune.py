@@ -6,7 +6,7 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -31,7 +31,8 @@ class TuneResult:
     evaluations : int
         Evaluations in the run (NP (MaxGen + 1)), stored or simulated now.
     simulated : int
-        Of those, simulated in this call (the rest came from the store).
+        Of those, simulated in this call (the rest came from the store, or repeat a
+        point evaluated before in the run).
     best_per_generation : list of float
     metrics : dict or None
         Metrics at the best point.
@@ -102,6 +103,10 @@ def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, n
     Xs: list[np.ndarray] = []
     Fs: list[np.ndarray] = []
     metrics: dict[tuple[float, ...], dict | None] = {}
+    # every point evaluated in this run: BCMO clips its moves to the box, so it lands on
+    # the same corners again (59 of the paper run's 550 points); those are not simulated
+    # again but copied, and stored under their own index like any evaluation
+    earlier: dict[tuple[float, ...], Evaluation] = {}
     simulated = 0
     done = 0
     ranked = 0
@@ -110,12 +115,17 @@ def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, n
             while not opt.done:
                 pts = opt.ask()
                 vals = np.empty(len(pts))
-                todo = []
+                todo: list[int] = []
+                repeats: list[int] = []
                 for i, x in enumerate(pts):
+                    key = tuple(float(v) for v in x)
                     hit = known.get(done + i)
                     if hit is not None and np.array_equal(np.array(hit[0]), x):
                         vals[i] = hit[1]
-                        metrics[tuple(x)] = hit[2]
+                        metrics[key] = hit[2]
+                        earlier.setdefault(key, Evaluation(key, *hit[1:], wall_time=0.0))
+                    elif key in earlier or any(key == tuple(pts[k]) for k in todo):
+                        repeats.append(i)
                     else:
                         todo.append(i)
                 if todo:
@@ -129,8 +139,15 @@ def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, n
                     results = ev.evaluate(pts[todo], on_result=record)
                     for k, e in zip(todo, results, strict=True):
                         vals[k] = e.objective
-                        metrics[tuple(pts[k])] = e.metrics
+                        metrics[e.x] = e.metrics
+                        earlier[e.x] = e
                     simulated += len(todo)
+                for i in repeats:  # a point met before: its simulation would be the same
+                    e = replace(earlier[tuple(float(v) for v in pts[i])], wall_time=0.0)
+                    if db:
+                        db.write(done + i, e)
+                    vals[i] = e.objective
+                    metrics[e.x] = e.metrics
                 opt.tell(vals)
                 done += len(pts)
                 Xs.append(pts)
