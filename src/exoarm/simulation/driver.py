@@ -86,9 +86,9 @@ def integrate_batch(P: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.nd
     """Simulate every row of P in parallel (metrics only, nothing stored).
 
     Each of the ``threads`` threads (as set by ``numba.set_num_threads``) takes the next
-    row not yet taken, until none is left: runs differ in cost by 10x (stiff gains take
-    more steps), so any fixed split of the rows leaves a core idle at the end of a batch
-    (a plain ``prange`` block split for a fifth of a BCMO run).
+    row not yet taken, until none is left: runs differ in cost by 4x (10,800 to 45,900
+    evaluations over 200 random gains), so any fixed split of the rows leaves a core idle
+    at the end of a batch (a plain ``prange`` block split: for a fifth of a BCMO run).
     """
     dummy = np.zeros((1, 1))
     B = P.shape[0]
