@@ -11,8 +11,8 @@ Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for bot
 (d) the paper's optimization: BCMO, NP = 50, MaxGen = 10 (550 evaluations) over
     H1, H2 in [1, 500], objective RMS(e_F4), batches through ``simulate_batch``; a
     point BCMO visits again (it clips to the box, so corners recur) is not simulated
-    again; also at rtol = atol = 1e-8, which 1e-6 is not converged to everywhere in the
-    box (README, "What the reproduction finds");
+    again; also at rtol = atol = 1e-7 and 1e-8, since 1e-6 is not converged everywhere in
+    the box (``python -m exoarm.reports.tolerance``);
 
 and prints each time with the ratio (c)/(a). Compilation is measured apart, in fresh
 processes: one with an empty kernel cache (compile) and one with the cache it left
@@ -91,14 +91,16 @@ def main() -> None:
     from exoarm.reports.optimization_study import BOX, objective_batch
 
     opt = {}
-    fine = exoarm.load_model("paper2023", {"solver.rtol": 1e-8, "solver.atol": 1e-8})
+    finer = {tol: exoarm.load_model("paper2023", {"solver.rtol": tol, "solver.atol": tol})
+             for tol in (1e-7, 1e-8)}
 
-    def paper_optimization(m: exoarm.Model = model, key: str = "r") -> None:
+    def paper_optimization(m: exoarm.Model = model, key: object = "r") -> None:
         # a fresh objective each time: it remembers the gain pairs it has simulated
         opt[key] = run(BCMO(BOX, np_=50, generations=10, seed=0), objective_batch(m))
 
     d_med, d_min = _median(paper_optimization, max(1, rep // 3))
-    d8_med, d8_min = _median(lambda: paper_optimization(fine, "r8"), max(1, rep // 5))
+    d_fine = {tol: _median(lambda m=m, tol=tol: paper_optimization(m, tol), max(1, rep // 5))
+              for tol, m in finer.items()}
 
     cores = os.cpu_count()
     print(f"exoarm benchmark, {cores} cores, Python {sys.version.split()[0]}")
@@ -115,14 +117,16 @@ def main() -> None:
           f"{opt['r'].nfev} evaluations ({len(np.unique(opt['r'].X, axis=0))} distinct, "
           f"each simulated once), best RMS(e_F4) {opt['r'].fun:.4f} N at "
           f"H1 = {opt['r'].x[0]:.1f}, H2 = {opt['r'].x[1]:.1f}")
-    print(f"(d) the same at rtol = atol = 1e-8: median {d8_med:8.3f} s   (min {d8_min:.3f}), "
-          f"best RMS(e_F4) {opt['r8'].fun:.4f} N at H1 = {opt['r8'].x[0]:.1f}, "
-          f"H2 = {opt['r8'].x[1]:.1f}")
+    for tol, (med, low) in d_fine.items():
+        print(f"(d) the same at rtol = atol = {tol:g}: median {med:8.3f} s   (min {low:.3f}), "
+              f"best RMS(e_F4) {opt[tol].fun:.4f} N at H1 = {opt[tol].x[0]:.1f}, "
+              f"H2 = {opt[tol].x[1]:.1f}")
     print(f"ratio (c)/(a) = {c_med / a_med:.0f}   [target >= 200]")
     print(f"targets: (a) <= 10 ms -> {'met' if a_med <= 0.010 else 'missed'}; "
           f"(b) <= 2 s -> {'met' if b_med <= 2.0 else 'missed'}; "
           f"(d) <= 3 s -> {'met' if d_med <= 3.0 else 'missed'} at 1e-6, "
-          f"{'met' if d8_med <= 3.0 else 'missed'} at 1e-8")
+          + ", ".join(f"{'met' if med <= 3.0 else 'missed'} at {tol:g}"
+                      for tol, (med, _) in d_fine.items()))
     print(f"agreement: max |theta_exoarm - theta_scipy| = "
           f"{np.max(np.abs(r.theta - ref.y[:4].T)):.2e} rad")
 
