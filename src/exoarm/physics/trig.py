@@ -4,17 +4,18 @@ Every right-hand-side evaluation needs the sine and cosine of each joint angle a
 sine of the disturbance's phase. Called through the C library, those were ~18 % of the
 instructions of a simulation: a call per value, ~90 instructions each, and every live
 floating-point register saved around each call. Here they are short polynomials that
-LLVM inlines, evaluated by Estrin's scheme with fused multiply-adds (see :func:`exoarm._jit.jit`) so
-that their dependency chains stay short: the right-hand side waits on them first.
-Single-thread batch of 60 paper runs: 0.58 s with the C library, 0.55 s with these.
+LLVM inlines, evaluated by Estrin's scheme with fused multiply-adds (see
+:func:`exoarm._jit.jit`) so that their dependency chains stay short: the right-hand side
+waits on them first. Single-thread batch of 60 paper runs: 0.58 s with the C library,
+0.55 s with these, 0.51 s once every kernel may use fused multiply-adds.
 
 Method (Cody & Waite range reduction, then polynomials): ``x = k pi/2 + r`` with
 ``k = round(2 x / pi)`` and ``|r| <= pi/4``; ``r`` is computed as
 ``((x - k P1) - k P2) - k P3`` where ``P1 + P2 + P3 = pi/2`` to ~100 bits and P1, P2 have
 33 significant bits, so that ``k P1`` and ``k P2`` are exact for ``|k| < 2^20``. On
 ``|r| <= pi/4``, polynomials of degree 13 (sin) and 14 (cos) whose error is below the
-rounding of a double. Arguments with ``|x| >= 2^19`` (and inf, nan) go
-to the C library. Accuracy against it (``tests/physics/test_trig.py``): within 1 unit
+rounding of a double. Arguments with ``|x| >= 2^19`` (and inf, nan) go to the C
+library. Accuracy against it (``tests/physics/test_trig.py``): within 1 unit
 in the last place for ``|x| <= 100``, within 2 below ``2^19``.
 """
 
