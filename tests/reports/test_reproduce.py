@@ -84,7 +84,9 @@ def test_study_grid_value_is_the_simulated_objective(report):
     _, summary = report
     rd = summary["study"]["readings"]["printed"]
     g = rd["grid_axis"]
+    from exoarm.reports.optimization_study import STUDY_TOL
+
     r = exoarm.simulate(exoarm.load_model("paper2023", {
-        "solver.rtol": 1e-6, "solver.atol": 1e-6, "scenario.T": 2.0,
+        **STUDY_TOL, "scenario.T": 2.0,
         "controller.H1": g[3], "controller.H2": g[7]}))
     assert rd["grid"][7][3] == pytest.approx(r.metrics.rms_eF[3], rel=1e-12)
