@@ -67,8 +67,8 @@ def pack(model: Model) -> np.ndarray:
         p[L.CUFFS + CUFF_STRIDE * i: L.CUFFS + CUFF_STRIDE * (i + 1)] = (
             c.link - 1, *c.position, *c.axis, c.joint - 1, c.lever, c.K, c.B, c.Fmax,
             c.K * c.lever / c.Fmax, c.B * c.lever / c.Fmax)
-    p[L.H1], p[L.H2], p[L.CA], p[L.CB], p[L.CC], p[L.P1], p[L.P2] = (
-        ctl.H1, ctl.H2, ctl.a, ctl.b, ctl.c, ctl.P1, ctl.P2)
+    for path, slot in CONTROLLER_SLOTS.items():
+        p[slot] = getattr(ctl, path.removeprefix("controller."))
     p[L.D_AMP], p[L.D_FREQ], p[L.D_PHASE], p[L.D_OFFSET] = (
         dis.amplitude, dis.frequency, dis.phase, dis.offset)
     p[L.T_FINAL], p[L.T_SWITCH] = sc.T, sc.t_switch
@@ -83,7 +83,7 @@ def pack_batch(model: Model, rows: Sequence[Mapping[str, Any]]) -> np.ndarray:
     Rows that override only controller fields (an optimizer's gains) are the model's
     packed vector with those slots set, after the check :func:`build_model` would apply;
     any other row is a re-validated ``model.with_overrides(row)`` packed anew. Both give
-    the same vector (``tests/model/test_schema.py``).
+    the same vector (``tests/model/test_pack.py``).
     """
     base = pack(model)
     P = np.empty((len(rows), L.SIZE))
