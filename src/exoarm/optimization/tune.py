@@ -102,7 +102,6 @@ def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, n
     t0 = time.perf_counter()
     Xs: list[np.ndarray] = []
     Fs: list[np.ndarray] = []
-    metrics: dict[tuple[float, ...], dict | None] = {}
     # every point evaluated in this run: BCMO clips its moves to the box, so it lands on
     # the same corners again (59 of the paper run's 550 points); those are not simulated
     # again but copied, and stored under their own index like any evaluation
@@ -115,19 +114,20 @@ def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, n
             while not opt.done:
                 pts = opt.ask()
                 vals = np.empty(len(pts))
+                keys = [tuple(float(v) for v in x) for x in pts]
                 todo: list[int] = []
+                pending: set[tuple[float, ...]] = set()
                 repeats: list[int] = []
-                for i, x in enumerate(pts):
-                    key = tuple(float(v) for v in x)
+                for i, key in enumerate(keys):
                     hit = known.get(done + i)
-                    if hit is not None and np.array_equal(np.array(hit[0]), x):
+                    if hit is not None and hit[0] == key:
                         vals[i] = hit[1]
-                        metrics[key] = hit[2]
                         earlier.setdefault(key, Evaluation(key, *hit[1:], wall_time=0.0))
-                    elif key in earlier or any(key == tuple(pts[k]) for k in todo):
+                    elif key in earlier or key in pending:
                         repeats.append(i)
                     else:
                         todo.append(i)
+                        pending.add(key)
                 if todo:
                     base = done
 
@@ -139,15 +139,13 @@ def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, n
                     results = ev.evaluate(pts[todo], on_result=record)
                     for k, e in zip(todo, results, strict=True):
                         vals[k] = e.objective
-                        metrics[e.x] = e.metrics
                         earlier[e.x] = e
                     simulated += len(todo)
                 for i in repeats:  # a point met before: its simulation would be the same
-                    e = replace(earlier[tuple(float(v) for v in pts[i])], wall_time=0.0)
+                    e = replace(earlier[keys[i]], wall_time=0.0)
                     if db:
                         db.write(done + i, e)
                     vals[i] = e.objective
-                    metrics[e.x] = e.metrics
                 opt.tell(vals)
                 done += len(pts)
                 Xs.append(pts)
@@ -170,5 +168,6 @@ def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, n
     return TuneResult(best={v.path: float(x) for v, x in zip(variables, x_best, strict=True)},
                       best_objective=f_best, evaluations=done, simulated=simulated,
                       best_per_generation=list(opt.best_history),
-                      metrics=metrics.get(tuple(x_best)), X=np.vstack(Xs),
+                      metrics=earlier[tuple(float(v) for v in x_best)].metrics,
+                      X=np.vstack(Xs),
                       F=np.concatenate(Fs), wall_time=time.perf_counter() - t0)
