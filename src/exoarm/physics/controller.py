@@ -18,10 +18,23 @@ def desired_force(theta_err: float, omega_err: float, gravity_torque: float, a: 
 
 
 @jit
+def disturbance_angle(t: float, frequency: float, phase: float) -> float:
+    """Phase of the measurement disturbance at time t (s): frequency t + phase, rad."""
+    return frequency * t + phase
+
+
+@jit
+def disturbance_from_sine(sine: float, amplitude: float, offset: float) -> float:
+    """F_d = offset + amplitude sine, N, given the sine of :func:`disturbance_angle`."""
+    return offset + amplitude * sine
+
+
+@jit
 def disturbance(t: float, amplitude: float, frequency: float, phase: float,
                 offset: float) -> float:
     """Measurement disturbance F_d(t) = offset + amplitude sin(frequency t + phase), N."""
-    return offset + amplitude * trig.sin(frequency * t + phase)
+    return disturbance_from_sine(trig.sin(disturbance_angle(t, frequency, phase)),
+                                 amplitude, offset)
 
 
 @jit

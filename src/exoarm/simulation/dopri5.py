@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from exoarm._jit import jit_call
+from exoarm._jit import jit, jit_call
 from exoarm.model import layout as L
 from exoarm.physics import system
 from exoarm.simulation import sampling as S
@@ -53,20 +53,26 @@ P = np.array([
 POW = 1.0 / 5.0
 
 
+@jit
+def dense_weights(theta: float) -> tuple:
+    """Weights (b1, b3, b4, b5, b6, b7) of the stages at t + theta h (b2 = 0)."""
+    th2 = theta * theta
+    th3 = th2 * theta
+    th4 = th3 * theta
+    return (P[0, 0] * theta + P[0, 1] * th2 + P[0, 2] * th3 + P[0, 3] * th4,
+            P[2, 1] * th2 + P[2, 2] * th3 + P[2, 3] * th4,
+            P[3, 1] * th2 + P[3, 2] * th3 + P[3, 3] * th4,
+            P[4, 1] * th2 + P[4, 2] * th3 + P[4, 3] * th4,
+            P[5, 1] * th2 + P[5, 2] * th3 + P[5, 3] * th4,
+            P[6, 1] * th2 + P[6, 2] * th3 + P[6, 3] * th4)
+
+
 @jit_call
 def _interpolate(y: np.ndarray, k1: np.ndarray, k3: np.ndarray, k4: np.ndarray,
                  k5: np.ndarray, k6: np.ndarray, k7: np.ndarray, h: float, theta: float,
                  out: np.ndarray) -> None:
     """State at t + theta h from the step's stages (4th-order continuous extension)."""
-    th2 = theta * theta
-    th3 = th2 * theta
-    th4 = th3 * theta
-    b1 = P[0, 0] * theta + P[0, 1] * th2 + P[0, 2] * th3 + P[0, 3] * th4
-    b3 = P[2, 1] * th2 + P[2, 2] * th3 + P[2, 3] * th4
-    b4 = P[3, 1] * th2 + P[3, 2] * th3 + P[3, 3] * th4
-    b5 = P[4, 1] * th2 + P[4, 2] * th3 + P[4, 3] * th4
-    b6 = P[5, 1] * th2 + P[5, 2] * th3 + P[5, 3] * th4
-    b7 = P[6, 1] * th2 + P[6, 2] * th3 + P[6, 3] * th4
+    b1, b3, b4, b5, b6, b7 = dense_weights(theta)
     for i in range(y.shape[0]):
         out[i] = y[i] + h * (b1 * k1[i] + b3 * k3[i] + b4 * k4[i] + b5 * k5[i]
                              + b6 * k6[i] + b7 * k7[i])
