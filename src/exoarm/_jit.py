@@ -18,11 +18,12 @@ import numba
 
 _HERE = Path(__file__).parent
 # Every file that defines compiled kernels or the constants they read.
-_KERNEL_FILES = ("_jit.py", "model/layout.py", "model/schema.py", "physics/controller.py",
-                 "physics/human.py", "physics/kinematics.py", "physics/motor.py",
-                 "physics/paper_dynamics.py", "physics/rigid_body.py", "physics/system.py",
-                 "physics/trig.py", "physics/workspace.py", "simulation/dopri5.py",
-                 "simulation/driver.py", "simulation/rk4.py", "simulation/sampling.py")
+_KERNEL_FILES = ("_jit.py", "_llvm.py", "model/layout.py", "model/schema.py",
+                 "physics/controller.py", "physics/human.py", "physics/kinematics.py",
+                 "physics/motor.py", "physics/paper_dynamics.py", "physics/rigid_body.py",
+                 "physics/system.py", "physics/trig.py", "physics/workspace.py",
+                 "simulation/dopri5.py", "simulation/driver.py", "simulation/rk4.py",
+                 "simulation/sampling.py")
 
 
 def _source_hash() -> str:

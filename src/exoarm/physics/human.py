@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-import math
-
 from exoarm._jit import jit
+from exoarm._llvm import sqrt
 
 
 @jit
 def saturation(x: float) -> float:
     """Smooth saturation f(x) = x / sqrt(1 + x^2) of Eq. (5) and (13); |f| < 1."""
-    return x / math.sqrt(1.0 + x * x)
+    return x / sqrt(1.0 + x * x)
 
 
 @jit

@@ -8,11 +8,10 @@ implementation.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from exoarm._jit import jit, jit_alloc, jit_call
+from exoarm._llvm import sqrt
 from exoarm.model import layout as L
 from exoarm.model.schema import MAX_JOINTS
 from exoarm.physics.controller import (
@@ -106,7 +105,7 @@ def cholesky_solve(w: np.ndarray, b: np.ndarray, off: int, n: int) -> bool:
             s -= w[M + J * j + k] ** 2
         if not s > 0.0:
             return False
-        inv = 1.0 / math.sqrt(s)
+        inv = 1.0 / sqrt(s)
         w[M + J * j + j] = inv
         for i in range(j + 1, n):
             s = w[M + J * i + j]

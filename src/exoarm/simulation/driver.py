@@ -9,10 +9,9 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-from numba.core import cgutils, types
-from numba.extending import intrinsic
 
 from exoarm._jit import jit_alloc, jit_call
+from exoarm._llvm import take_next
 from exoarm.model import layout as L
 from exoarm.physics import system
 from exoarm.physics.workspace import new_workspace_jit
@@ -64,22 +63,6 @@ def integrate(p: np.ndarray, store: bool, Y_out: np.ndarray,
     return _segment(p, w, buf, y, t_sw, T, store, Y_out, acc, cnt, info, True)
 
 
-@intrinsic
-def _take_next(typingctx, counter):  # noqa: ARG001 (Numba's intrinsic signature)
-    """Atomically add 1 to counter[0] and return its previous value (int64)."""
-    sig = types.int64(counter)
-
-    def codegen(context, builder, signature, args):
-        aryty = signature.args[0]
-        ary = context.make_array(aryty)(context, builder, args[0])
-        ptr = cgutils.get_item_pointer(context, builder, aryty, ary,
-                                       [context.get_constant(types.intp, 0)])
-        one = context.get_constant(types.int64, 1)
-        return builder.atomic_rmw("add", ptr, one, "monotonic")
-
-    return sig, codegen
-
-
 @numba.njit(cache=True, parallel=True, error_model="numpy")
 def integrate_batch(P: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
                     status: np.ndarray, threads: int) -> None:
@@ -95,7 +78,7 @@ def integrate_batch(P: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.nd
     T = max(1, min(threads, B))
     counter = np.zeros(1, dtype=np.int64)
     for _ in numba.prange(T):
-        b = _take_next(counter)
+        b = take_next(counter)
         while b < B:
             status[b] = integrate(P[b], False, dummy, acc[b], cnt[b], info[b])
-            b = _take_next(counter)
+            b = take_next(counter)
