@@ -38,7 +38,7 @@ CACHE_DIR = Path(os.environ.get("EXOARM_CACHE_DIR", Path.home() / ".cache" / "ex
 numba.config.CACHE_DIR = str(CACHE_DIR / f"numba-{_source_hash()}")
 
 _OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True, "_nrt": False,
-            "fastmath": {"contract"}}
+            "fastmath": False}
 
 
 def _no_alias(flags):  # numba.core.compiler.Flags -> Flags
@@ -60,10 +60,13 @@ def jit(func: Callable) -> numba.core.registry.CPUDispatcher:
     On-disk caching, NumPy error semantics, no GIL; no reference counting of array
     arguments (Numba's runtime would otherwise increment and decrement the count of
     every array passed to every call, which cost more than the physics itself); LLVM
-    ``alwaysinline``; ``a * b + c`` may be contracted into one fused multiply-add,
-    rounded once instead of twice (the only fast-math freedom: no reassociation, no
-    assumptions about inf or nan; it made a batch ~10 % faster, the polynomials of
-    :mod:`~exoarm.physics.trig` twice as short in latency); and array arguments marked
+    ``alwaysinline``; no fast-math freedom at all, so every operation is rounded as
+    written: results do not depend on whether the CPU has fused multiply-add, and the
+    same kernel compiled for SIMD vectors gives the scalar kernel's bits (letting LLVM
+    contract ``a * b + c`` made a scalar batch ~10 % faster, but it contracts scalar
+    and vector code differently: lane and scalar runs then differed in the last bit,
+    and through step-size control by ~1e-5 N in RMS(e_F4) at 1e-8); and array
+    arguments marked
     ``noalias``: a kernel must never be given two views of overlapping memory (every
     caller passes distinct arrays or disjoint rows of one buffer).
     """

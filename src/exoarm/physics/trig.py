@@ -4,10 +4,9 @@ Every right-hand-side evaluation needs the sine and cosine of each joint angle a
 sine of the disturbance's phase. Called through the C library, those were ~18 % of the
 instructions of a simulation: a call per value, ~90 instructions each, and every live
 floating-point register saved around each call. Here they are short polynomials that
-LLVM inlines, evaluated by Estrin's scheme with fused multiply-adds (see
-:func:`exoarm._jit.jit`) so that their dependency chains stay short: the right-hand side
-waits on them first. Single-thread batch of 60 paper runs: 0.58 s with the C library,
-0.55 s with these, 0.51 s once every kernel may use fused multiply-adds.
+LLVM inlines, evaluated by Estrin's scheme so that their dependency chains stay short:
+the right-hand side waits on them first. Single-thread batch of 60 paper runs: 0.58 s
+with the C library, 0.55 s with these.
 
 Method (Cody & Waite range reduction, then polynomials): ``x = k pi/2 + r`` with
 ``k = round(2 x / pi)`` and ``|r| <= pi/4``; ``r`` is computed as
