@@ -18,7 +18,7 @@ import numba
 
 _HERE = Path(__file__).parent
 # Every file that defines compiled kernels or the constants they read.
-_KERNEL_FILES = ("_jit.py", "_llvm.py", "model/layout.py", "model/schema.py",
+_KERNEL_FILES = ("_jit.py", "_llvm.py", "_simd.py", "model/layout.py", "model/schema.py",
                  "physics/controller.py", "physics/human.py", "physics/kinematics.py",
                  "physics/motor.py", "physics/paper_dynamics.py", "physics/rigid_body.py",
                  "physics/system.py", "physics/trig.py", "physics/workspace.py",

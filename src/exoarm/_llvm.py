@@ -3,9 +3,9 @@ handling, and an atomic counter.
 
 ``math.sqrt`` compiles to a call of the C library's ``sqrt``, which LLVM guards with a
 branch (``x >= 0 ? sqrtsd : call sqrt``) so that errno is set for negative x; the
-branch keeps a loop around it from becoming SIMD code. :func:`sqrt` is the
-``llvm.sqrt`` intrinsic itself: the same correctly rounded result for every x (nan for
-x < 0), one instruction, no call.
+branch keeps a loop around it from becoming SIMD code, and has no vector form.
+:func:`sqrt` is the ``llvm.sqrt`` intrinsic itself, for a float64 or a 4-lane vector:
+the same correctly rounded result for every x (nan for x < 0), one instruction.
 """
 
 from __future__ import annotations
@@ -17,7 +17,19 @@ from numba.extending import intrinsic
 
 @intrinsic
 def sqrt(typingctx, x):  # noqa: ARG001 (Numba's intrinsic signature)
-    """Square root of a float64 (IEEE, correctly rounded; nan below 0)."""
+    """Square root of a float64 or of each lane of an :class:`exoarm._simd.F64x4`
+    (IEEE, correctly rounded; nan below 0)."""
+    from exoarm._simd import F64x4, f64x4
+
+    if isinstance(x, F64x4):
+        vty = ir.VectorType(ir.DoubleType(), 4)
+
+        def vcodegen(context, builder, signature, args):
+            fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(vty, [vty]),
+                                                "llvm.sqrt.v4f64")
+            return builder.call(fn, [args[0]])
+
+        return f64x4(x), vcodegen
     if not isinstance(x, types.Float):
         return None
     sig = types.float64(types.float64)

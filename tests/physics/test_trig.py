@@ -65,3 +65,12 @@ def test_polynomials_interpolate_the_series_at_chebyshev_nodes():
                     f = A[r][c] / A[c][c]
                     A[r] = [a - f * b for a, b in zip(A[r], A[c], strict=True)]
         assert [float(A[i][6] / A[i][i]) for i in range(6)] == list(coef)
+
+
+def test_select_variant_equals_the_branching_one(rng):
+    # the branch-free quadrant choice (the one SIMD lanes use) must give the same bits
+    xs = np.concatenate([rng.uniform(-5e5, 5e5, 20000), rng.uniform(-10.0, 10.0, 20000),
+                         [k * math.pi / 4 for k in range(-40, 41)], [0.0, -0.0]])
+    for x in xs.tolist():
+        assert trig.sincos_select(x) == trig.sincos(x)
+        assert trig.sin_select(x) == trig.sin(x)

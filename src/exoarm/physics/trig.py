@@ -6,7 +6,8 @@ instructions of a simulation: a call per value, ~90 instructions each, and every
 floating-point register saved around each call. Here they are short polynomials that
 LLVM inlines, evaluated by Estrin's scheme so that their dependency chains stay short:
 the right-hand side waits on them first. Single-thread batch of 60 paper runs: 0.58 s
-with the C library, 0.55 s with these.
+with the C library, 0.55 s with these. Written with selects instead of branches
+(:func:`sincos_select`) the same code also runs on 4-lane vectors.
 
 Method (Cody & Waite range reduction, then polynomials): ``x = k pi/2 + r`` with
 ``k = round(2 x / pi)`` and ``|r| <= pi/4``; ``r`` is computed as
@@ -25,6 +26,7 @@ import struct
 from fractions import Fraction
 
 from exoarm._jit import jit
+from exoarm._simd import select
 
 # pi to 75 digits (a mathematical constant, not a model parameter)
 _PI = Fraction("3.14159265358979323846264338327950288419716939937510582097494459230781640629")
@@ -95,6 +97,30 @@ def sincos(x: float) -> tuple:
     if q == 2:
         return -s, -c
     return -c, s
+
+
+@jit
+def sincos_select(x: float) -> tuple:
+    """:func:`sincos` for ``|x| < LIMIT`` with the quadrant chosen by selects, not
+    branches, so that it also compiles for 4-lane vectors (:mod:`exoarm._simd`); callers
+    handle larger ``|x|`` themselves. Equal to
+    :func:`sincos` bit for bit there; the scalar path keeps its branches, which were
+    faster there (0.62 s against 0.64 s for 40 paper runs at 1e-8)."""
+    k = math.floor(x * TWO_OVER_PI + 0.5)
+    r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3
+    q = k - 4.0 * math.floor(0.25 * k)  # k mod 4, exact for |k| < 2^52
+    z = r * r
+    s, c = _sin_poly(r, z), _cos_poly(z)
+    odd = (q == 1.0) | (q == 3.0)
+    s1 = select(odd, c, s)
+    c1 = select(odd, s, c)
+    return select(q >= 2.0, -s1, s1), select((q == 1.0) | (q == 2.0), -c1, c1)
+
+
+@jit
+def sin_select(x: float) -> float:
+    """:func:`sin` for ``|x| < LIMIT`` by selects (see :func:`sincos_select`)."""
+    return sincos_select(x)[0]
 
 
 @jit
