@@ -20,10 +20,10 @@ _HERE = Path(__file__).parent
 # Every file that defines compiled kernels or the constants they read.
 _KERNEL_FILES = ("_jit.py", "_llvm.py", "_simd.py", "model/layout.py", "model/schema.py",
                  "physics/controller.py", "physics/human.py", "physics/kinematics.py",
-                 "physics/motor.py", "physics/paper_dynamics.py", "physics/rigid_body.py",
-                 "physics/system.py", "physics/trig.py", "physics/workspace.py",
-                 "simulation/dopri5.py", "simulation/driver.py", "simulation/rk4.py",
-                 "simulation/sampling.py")
+                 "physics/lanes.py", "physics/motor.py", "physics/paper_dynamics.py",
+                 "physics/rigid_body.py", "physics/system.py", "physics/trig.py",
+                 "physics/workspace.py", "simulation/dopri5.py", "simulation/driver.py",
+                 "simulation/lanes.py", "simulation/rk4.py", "simulation/sampling.py")
 
 
 def _source_hash() -> str:
@@ -62,10 +62,10 @@ def jit(func: Callable) -> numba.core.registry.CPUDispatcher:
     every array passed to every call, which cost more than the physics itself); LLVM
     ``alwaysinline``; no fast-math freedom at all, so every operation is rounded as
     written: results do not depend on whether the CPU has fused multiply-add, and the
-    same kernel compiled for SIMD vectors gives the scalar kernel's bits (letting LLVM
-    contract ``a * b + c`` made a scalar batch ~10 % faster, but it contracts scalar
-    and vector code differently: lane and scalar runs then differed in the last bit,
-    and through step-size control by ~1e-5 N in RMS(e_F4) at 1e-8); and array
+    4-lane kernels of :mod:`exoarm._simd` reproduce the scalar kernels' bits (letting
+    LLVM contract ``a * b + c`` made a scalar batch ~10 % faster, but it contracts
+    scalar and vector code differently: lane and scalar runs then differed in the last
+    bit, and through step-size control by ~1e-5 N in RMS(e_F4) at 1e-8); and array
     arguments marked
     ``noalias``: a kernel must never be given two views of overlapping memory (every
     caller passes distinct arrays or disjoint rows of one buffer).

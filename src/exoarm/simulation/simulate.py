@@ -18,6 +18,8 @@ from exoarm.model.params import Model
 from exoarm.physics.system import state_size
 from exoarm.simulation import sampling as S
 from exoarm.simulation.driver import integrate, integrate_batch
+from exoarm.simulation.lanes import integrate_batch_lanes
+from exoarm.simulation.lanes import supports as lanes_support
 from exoarm.simulation.result import BatchResult, SimulationResult, SolverStats
 
 _STATUS_TEXT = {
@@ -115,6 +117,11 @@ def simulate_batch(model: Model,
                    workers: int | None = None) -> BatchResult:
     """Simulate many variants of a model in parallel over the CPU cores.
 
+    With more runs than threads, runs of the paper's closed-form dynamics (without
+    armature inductance, dopri5, no ode45 ``Refine`` points) go four at a time through
+    SIMD lanes (:mod:`exoarm.simulation.lanes`); other batches run one at a time per
+    thread. Either way each run's numbers are bit for bit those of :func:`simulate`.
+
     Parameters
     ----------
     model : Model
@@ -148,7 +155,9 @@ def simulate_batch(model: Model,
     numba.set_num_threads(threads)
     try:
         t0 = time.perf_counter()
-        integrate_batch(P, acc, cnt, info, status, threads)
+        lanes = B > threads and lanes_support(P)
+        kernel = integrate_batch_lanes if lanes else integrate_batch
+        kernel(P, acc, cnt, info, status, threads)
         wall = time.perf_counter() - t0
     finally:
         numba.set_num_threads(previous)
