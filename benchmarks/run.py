@@ -5,7 +5,8 @@
 Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for both):
 
 (a) one exoarm simulation (states on the 1 kHz grid and the RMS metrics);
-(b) 500 simulations with different gains through ``exoarm.simulate_batch``;
+(b) 500 simulations with different gains through ``exoarm.simulate_batch`` (4 runs per
+    thread in SIMD lanes), and the same with ``lanes=False`` (one run per thread);
 (c) the same single case through ``benchmarks/paper_numpy.py`` (NumPy + solve_ivp RK45,
     t_eval on the 1 kHz grid);
 (d) the paper's optimization: BCMO, NP = 50, MaxGen = 10 (550 evaluations) over
@@ -84,6 +85,8 @@ def main() -> None:
     r = exoarm.simulate(model)
     b_med, b_min = _median(lambda: exoarm.simulate_batch(model, overrides), max(1, rep // 3))
     batch = exoarm.simulate_batch(model, overrides)
+    b1_med, b1_min = _median(lambda: exoarm.simulate_batch(model, overrides, lanes=False),
+                             max(1, rep // 3))
     c_med, c_min = _median(lambda: paper_numpy.simulate(rtol=1e-6, atol=1e-6), max(1, rep // 3))
     ref = paper_numpy.simulate(rtol=1e-6, atol=1e-6)
 
@@ -111,6 +114,8 @@ def main() -> None:
           f" {r.stats.nfev} evaluations")
     print(f"(b) exoarm batch of 500 gains: median {b_med:8.3f} s   (min {b_min:.3f}), "
           f"{int(batch.nfev.sum())} evaluations, {np.sum(batch.status != 0)} failed")
+    print(f"(b) the same, one run per thread: median {b1_med:8.3f} s   (min {b1_min:.3f});"
+          f" lanes {b1_med / b_med:.2f}x faster")
     print(f"(c) SciPy solve_ivp + NumPy:   median {c_med:8.3f} s   (min {c_min:.3f}), "
           f"{ref.nfev} evaluations")
     print(f"(d) paper optimization, BCMO:  median {d_med:8.3f} s   (min {d_min:.3f}), "

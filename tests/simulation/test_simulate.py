@@ -69,6 +69,9 @@ def test_batch_equals_single_runs(paper):
     batch = exoarm.simulate_batch(paper, [{"controller.H1": h1, "controller.H2": h2}
                                           for h1, h2 in gains], workers=2)
     assert len(batch) == 3 and np.all(batch.status == 0)
+    alone = exoarm.simulate_batch(paper, batch.overrides, workers=2, lanes=False)
+    np.testing.assert_array_equal(alone.rms_eF, batch.rms_eF)  # 3 rows > 2 threads: lanes
+    np.testing.assert_array_equal(alone.nfev, batch.nfev)
     for i, (h1, h2) in enumerate(gains):
         single = exoarm.simulate(paper, overrides={"controller.H1": h1, "controller.H2": h2})
         np.testing.assert_allclose(batch.rms_eF[i], single.metrics.rms_eF, rtol=1e-12)

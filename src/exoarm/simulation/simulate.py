@@ -114,7 +114,7 @@ def _plain(v: Any) -> Any:
 
 def simulate_batch(model: Model,
                    overrides: Sequence[Mapping[str, Any]] | Mapping[str, Sequence[Any]], *,
-                   workers: int | None = None) -> BatchResult:
+                   workers: int | None = None, lanes: bool = True) -> BatchResult:
     """Simulate many variants of a model in parallel over the CPU cores.
 
     With more runs than threads, runs of the paper's closed-form dynamics (without
@@ -131,6 +131,9 @@ def simulate_batch(model: Model,
         (``{"controller.H1": [90, 100], "controller.H2": [300, 340]}``).
     workers : int, optional
         Threads to use; default all cores.
+    lanes : bool
+        False runs every row alone on its thread even where lanes apply (the same
+        numbers; for timing the two paths, ``benchmarks/run.py``).
 
     Returns
     -------
@@ -155,8 +158,8 @@ def simulate_batch(model: Model,
     numba.set_num_threads(threads)
     try:
         t0 = time.perf_counter()
-        lanes = B > threads and lanes_support(P)
-        kernel = integrate_batch_lanes if lanes else integrate_batch
+        use_lanes = lanes and B > threads and lanes_support(P)
+        kernel = integrate_batch_lanes if use_lanes else integrate_batch
         kernel(P, acc, cnt, info, status, threads)
         wall = time.perf_counter() - t0
     finally:
