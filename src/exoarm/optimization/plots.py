@@ -49,11 +49,13 @@ def landscape_plot(variables: Sequence[Variable], grid_x: np.ndarray, grid_y: np
     fig.colorbar(mesh, ax=ax, label=label, extend="max")
     ax.scatter(X[:, 0], X[:, 1], s=8, c="white", edgecolors="black", linewidths=0.4,
                label=f"{points_label} ({len(X)})")
+    # above the points and not clipped: a best point on the box's edge (the printed
+    # reading's grid minimum is at H1 = 500) was half hidden
     ax.scatter([best[0]], [best[1]], marker="*", s=220, c="red", edgecolors="black",
-               label=best_label)
+               label=best_label, zorder=5, clip_on=False)
     for name, pt in (marks or {}).items():
         ax.scatter([pt[0]], [pt[1]], marker="X", s=120, c="orange", edgecolors="black",
-                   label=name)
+                   label=name, zorder=4, clip_on=False)
     ax.set_xlabel(variables[0].path)
     ax.set_ylabel(variables[1].path)
     ax.set_xlim(variables[0].low, variables[0].high)
