@@ -37,7 +37,9 @@ def _compare(P, Y2, T, S2):
 
 
 @pytest.mark.parametrize("overrides", [{}, {"cuffs.3.axis": "y"},
-                                       {"scenario.before_switch": "shorted"}])
+                                       {"scenario.before_switch": "shorted"},
+                                       {"dynamics.variant": "rigid-body"},
+                                       {"dynamics.variant": "rigid-body", "cuffs.3.axis": "y"}])
 def test_each_lane_is_the_scalar_right_hand_side(paper, rng, overrides):
     m = paper.with_overrides(overrides)
     for _ in range(50):
@@ -46,6 +48,13 @@ def test_each_lane_is_the_scalar_right_hand_side(paper, rng, overrides):
         assert PL.supports(P[0])
         Y2 = rng.uniform(-3.0, 3.0, (8, N))
         _compare(P, Y2, rng.uniform(0.0, 20.0, N), (rng.uniform(size=N) < 0.6) * 1.0)
+
+
+def test_any_chain_the_planar_arm(planar, rng):
+    for _ in range(50):
+        P = pack_batch(planar, [{"controller.H1": h} for h in rng.uniform(1.0, 500.0, N)])
+        _compare(P, rng.uniform(-3.0, 3.0, (4, N)), rng.uniform(0.0, 20.0, N),
+                 (rng.uniform(size=N) < 0.6) * 1.0)
 
 
 def test_angles_beyond_the_reduction_range(paper, rng):
@@ -65,7 +74,6 @@ def test_not_positive_definite_lane_is_flagged(paper, rng):
 
 
 def test_supports(paper, planar):
-    P = pack_batch(paper, [{}])
-    assert PL.supports(P[0])
-    assert not PL.supports(pack_batch(paper, [{"dynamics.variant": "rigid-body"}])[0])
-    assert not PL.supports(pack_batch(planar, [{}])[0])
+    assert PL.supports(pack_batch(paper, [{"dynamics.variant": "rigid-body"}])[0])
+    assert PL.supports(pack_batch(planar, [{}])[0])
+    assert not PL.supports(pack_batch(paper, [{"motors.La": [1e-3] * 4}])[0])

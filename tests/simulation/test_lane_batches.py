@@ -42,6 +42,14 @@ def test_random_gains_more_rows_than_lanes(paper, rng):
     assert np.any(cnt[:, S.CNT_NREJECT] > 0)  # the rejection path was taken
 
 
+def test_rigid_body_dynamics_and_the_planar_arm(paper, planar, rng):
+    model = paper.with_overrides({"scenario.T": 0.5, "dynamics.variant": "rigid-body"})
+    gains = rng.uniform(1.0, 500.0, (6, 2))
+    _same(pack_batch(model, [{"controller.H1": a, "controller.H2": b} for a, b in gains]))
+    arm = planar.with_overrides({"scenario.T": 1.0})
+    _same(pack_batch(arm, [{"controller.H1": h} for h in rng.uniform(1.0, 500.0, 5)]))
+
+
 def test_one_row_and_three_idle_lanes(paper):
     _same(pack_batch(paper.with_overrides({"scenario.T": 0.5}), [{}]), threads=1)
 
@@ -74,6 +82,7 @@ def test_blow_up(paper):
 def test_supports_only_one_structure(paper):
     P = pack_batch(paper, [{}, {}])
     assert supports(P)
+    assert supports(pack_batch(paper, [{"dynamics.variant": "rigid-body"}] * 2))
     assert not supports(pack_batch(paper, [{}, {"dynamics.variant": "rigid-body"}]))
     assert not supports(pack_batch(paper, [{"solver.method": "rk4"}]))
     assert not supports(pack_batch(paper, [{"solver.refine": 4}]))

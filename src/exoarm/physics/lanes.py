@@ -11,9 +11,10 @@ The physics is the scalar kernels' own pure functions (``human.human_force``,
 Only the orchestration (loops over joints, rows, cuffs; the Cholesky solve) is written
 here again, over vectors instead of scalars.
 
-All lanes share the model's structure (joints, D-H rows, cuffs and their links,
-dynamics variant), read from lane 0. Covered: the paper's closed form (``VARIANT`` 0)
-without armature inductance (:func:`supports`).
+All lanes share the model's structure (joints, D-H rows, cuffs and their links, point
+masses' links, dynamics variant), read from lane 0. Covered: both dynamics variants
+(the paper's closed form and the rigid-body Lagrangian of any D-H chain), without
+armature inductance (:func:`supports`).
 """
 
 from __future__ import annotations
@@ -54,6 +55,7 @@ from exoarm.physics.workspace import (
     W_M,
     W_O,
     W_R,
+    W_S,
     W_SIZE,
 )
 
@@ -65,8 +67,9 @@ W_LANE_SIZE = W_PAPER + 7
 
 
 def supports(p: np.ndarray) -> bool:
-    """Whether :func:`evaluate_lanes` covers the packed vector p."""
-    return p[L.VARIANT] == 0.0 and p[L.HAS_INDUCTANCE] == 0.0
+    """Whether :func:`evaluate_lanes` covers the packed vector p (no armature
+    inductance; both dynamics variants)."""
+    return p[L.HAS_INDUCTANCE] == 0.0
 
 
 @jit
@@ -156,46 +159,130 @@ def _direction(W: np.ndarray, k: int, i: int, x, y, z):
 
 
 @jit
-def outputs_lanes(T: np.ndarray, Y: np.ndarray, P: np.ndarray, W: np.ndarray,
-                  forces_only: bool) -> None:
-    """Cuff forces of every lane (``forces_only``), or also the frames, M, C and the
-    cuffs' joint torques u_H and u_E that :func:`evaluate_lanes` needs."""
-    n = int(P[L.N_JOINTS * LANES])
+def _jacobian_column(W: np.ndarray, j: int, px, py, pz) -> tuple:
+    """:func:`~exoarm.physics.kinematics.jacobian_column` on vectors."""
+    return cross(_rot(W, j, 0, 2), _rot(W, j, 1, 2), _rot(W, j, 2, 2), px - _origin(W, j, 0),
+                 py - _origin(W, j, 1), pz - _origin(W, j, 2))
+
+
+@jit
+def _rigid_body_terms(Y: np.ndarray, P: np.ndarray, W: np.ndarray, n: int) -> None:
+    """:func:`~exoarm.physics.rigid_body.rigid_body_terms` (``full``) on vectors."""
+    M, J = W_M, MAX_JOINTS
+    gx, gy, gz = _v(P, L.GRAVITY), _v(P, L.GRAVITY + 1), _v(P, L.GRAVITY + 2)
+    zero = splat(0.0)
+    for i in range(n):
+        _put(W, W_C + i, zero)
+        _put(W, W_G + i, zero)
+        for j in range(n):
+            _put(W, M + J * i + j, zero)
+        _put(W, M + J * i + i, _v(P, L.LINK_INERTIA + i) + _v(P, L.MOTOR_INERTIA + i))
+    wx = wy = wz = zero
     for j in range(n):
-        s, c = _sincos(_v(Y, j))
-        _put(W, W_CS + 2 * j, c)
-        _put(W, W_CS + 2 * j + 1, s)
-    if not forces_only:
-        _link_frames(P, W)
+        s = W_S + 3 * j
+        _put(W, s, wx)
+        _put(W, s + 1, wy)
+        _put(W, s + 2, wz)
+        vx = vy = vz = zero
+        for i in range(j):
+            cx, cy, cz = _jacobian_column(W, i, _origin(W, j, 0), _origin(W, j, 1),
+                                          _origin(W, j, 2))
+            vx = vx + _v(Y, n + i) * cx
+            vy = vy + _v(Y, n + i) * cy
+            vz = vz + _v(Y, n + i) * cz
+        s = W_S + 3 * (n + j)
+        _put(W, s, vx)
+        _put(W, s + 1, vy)
+        _put(W, s + 2, vz)
+        wx = wx + _v(Y, n + j) * _rot(W, j, 0, 2)
+        wy = wy + _v(Y, n + j) * _rot(W, j, 1, 2)
+        wz = wz + _v(Y, n + j) * _rot(W, j, 2, 2)
+    for b in range(int(P[L.N_MASSES * LANES])):
+        base = L.MASSES + L.MASS_STRIDE * b
+        k = int(P[base * LANES]) + 1
+        m = _v(P, base + 1)
+        x, y, z = _v(P, base + 2), _v(P, base + 3), _v(P, base + 4)
+        px, py, pz = _point(W, k, 0, x, y, z), _point(W, k, 1, x, y, z), _point(W, k, 2, x, y, z)
+        for i in range(k):
+            cx, cy, cz = _jacobian_column(W, i, px, py, pz)
+            _put(W, W_G + i, _v(W, W_G + i) - m * (cx * gx + cy * gy + cz * gz))
+        vx = vy = vz = zero
+        for j in range(k):
+            cx, cy, cz = _jacobian_column(W, j, px, py, pz)
+            vx = vx + _v(Y, n + j) * cx
+            vy = vy + _v(Y, n + j) * cy
+            vz = vz + _v(Y, n + j) * cz
+        ax = ay = az = zero
+        for j in range(k):
+            zx, zy, zz = _rot(W, j, 0, 2), _rot(W, j, 1, 2), _rot(W, j, 2, 2)
+            s, v = W_S + 3 * j, W_S + 3 * (n + j)
+            dzx, dzy, dzz = cross(_v(W, s), _v(W, s + 1), _v(W, s + 2), zx, zy, zz)
+            t1 = cross(dzx, dzy, dzz, px - _origin(W, j, 0), py - _origin(W, j, 1),
+                       pz - _origin(W, j, 2))
+            t2 = cross(zx, zy, zz, vx - _v(W, v), vy - _v(W, v + 1), vz - _v(W, v + 2))
+            ax = ax + _v(Y, n + j) * (t1[0] + t2[0])
+            ay = ay + _v(Y, n + j) * (t1[1] + t2[1])
+            az = az + _v(Y, n + j) * (t1[2] + t2[2])
+        for i in range(k):
+            cx, cy, cz = _jacobian_column(W, i, px, py, pz)
+            _put(W, W_C + i, _v(W, W_C + i) + m * (cx * ax + cy * ay + cz * az))
+            for j in range(i, k):
+                dx, dy, dz = _jacobian_column(W, j, px, py, pz)
+                mij = m * (cx * dx + cy * dy + cz * dz)
+                _put(W, M + J * i + j, _v(W, M + J * i + j) + mij)
+                if j != i:
+                    _put(W, M + J * j + i, _v(W, M + J * j + i) + mij)
+
+
+@jit
+def _paper_terms(Y: np.ndarray, P: np.ndarray, W: np.ndarray) -> None:
+    """:func:`~exoarm.physics.paper_dynamics.paper_terms` (``full``) on vectors."""
     k = (_v(W, W_PAPER), _v(W, W_PAPER + 1), _v(W, W_PAPER + 2), _v(W, W_PAPER + 3),
          _v(W, W_PAPER + 4), _v(W, W_PAPER + 5), _v(W, W_PAPER + 6))
     r = paper_formulas(k, _v(W, W_CS + 2), _v(W, W_CS + 3), _v(W, W_CS + 4),
                        _v(W, W_CS + 5), _v(W, W_CS + 6), _v(W, W_CS + 7),
                        _v(Y, 4), _v(Y, 5), _v(Y, 6), _v(Y, 7))
-    _put(W, W_G, splat(0.0))
+    zero = splat(0.0)
+    _put(W, W_G, zero)
     _put(W, W_G + 1, r[0])
     _put(W, W_G + 2, r[1])
     _put(W, W_G + 3, r[2])
-    if not forces_only:
-        M, J = W_M, MAX_JOINTS
-        zero = splat(0.0)
-        for i in range(4):
-            for m in range(4):
-                _put(W, M + J * i + m, zero)
-        for i in range(4):
-            _put(W, M + J * i + i, _v(P, L.LINK_INERTIA + i) + _v(P, L.MOTOR_INERTIA + i)
-                 + r[3 + i])
-        _put(W, M + J + 2, r[7])
-        _put(W, M + 2 * J + 1, r[7])
-        _put(W, M + J + 3, r[8])
-        _put(W, M + 3 * J + 1, r[8])
-        _put(W, M + 2 * J + 3, r[9])
-        _put(W, M + 3 * J + 2, r[9])
-        for i in range(4):
-            _put(W, W_C + i, r[10 + i])
-        for j in range(n):
-            _put(W, W_JNT + 6 * j + JOINT_UH, zero)
-            _put(W, W_JNT + 6 * j + JOINT_UE, zero)
+    M, J = W_M, MAX_JOINTS
+    for i in range(4):
+        for m in range(4):
+            _put(W, M + J * i + m, zero)
+    for i in range(4):
+        _put(W, M + J * i + i, _v(P, L.LINK_INERTIA + i) + _v(P, L.MOTOR_INERTIA + i)
+             + r[3 + i])
+    _put(W, M + J + 2, r[7])
+    _put(W, M + 2 * J + 1, r[7])
+    _put(W, M + J + 3, r[8])
+    _put(W, M + 3 * J + 1, r[8])
+    _put(W, M + 2 * J + 3, r[9])
+    _put(W, M + 3 * J + 2, r[9])
+    for i in range(4):
+        _put(W, W_C + i, r[10 + i])
+
+
+@jit
+def outputs_lanes(T: np.ndarray, Y: np.ndarray, P: np.ndarray, W: np.ndarray) -> None:
+    """What :func:`evaluate_lanes` needs before the motors: joint cos/sin, frames, M, C,
+    G, the cuff forces and their joint torques u_H and u_E (as ``system.outputs`` at
+    ``FULL``)."""
+    n = int(P[L.N_JOINTS * LANES])
+    for j in range(n):
+        s, c = _sincos(_v(Y, j))
+        _put(W, W_CS + 2 * j, c)
+        _put(W, W_CS + 2 * j + 1, s)
+    _link_frames(P, W)
+    if P[L.VARIANT * LANES] == 0.0:
+        _paper_terms(Y, P, W)
+    else:
+        _rigid_body_terms(Y, P, W, n)
+    zero = splat(0.0)
+    for j in range(n):
+        _put(W, W_JNT + 6 * j + JOINT_UH, zero)
+        _put(W, W_JNT + 6 * j + JOINT_UE, zero)
 
     x = disturbance_angle(load(T, 0), _v(P, L.D_FREQ), _v(P, L.D_PHASE))
     F_d = disturbance_from_sine(_sincos(x)[0], _v(P, L.D_AMP), _v(P, L.D_OFFSET))
@@ -215,8 +302,6 @@ def outputs_lanes(T: np.ndarray, Y: np.ndarray, P: np.ndarray, W: np.ndarray,
         _put(W, o + CUFF_FDS, F_ds)
         _put(W, o + CUFF_FMS, F_ms)
         _put(W, o + CUFF_EF, e_F)
-        if forces_only:
-            continue
         x, y, z = _v(P, b + 1), _v(P, b + 2), _v(P, b + 3)
         px, py, pz = _point(W, kl, 0, x, y, z), _point(W, kl, 1, x, y, z), _point(W, kl, 2, x, y, z)
         x, y, z = _v(P, b + 4), _v(P, b + 5), _v(P, b + 6)
@@ -271,7 +356,7 @@ def evaluate_lanes(T: np.ndarray, Y: np.ndarray, P: np.ndarray, W: np.ndarray,
     in stage 2 (the controller drives the motors). OK[l] becomes 0.0 where lane l's M
     is not positive definite, else 1.0."""
     n = int(P[L.N_JOINTS * LANES])
-    outputs_lanes(T, Y, P, W, False)
+    outputs_lanes(T, Y, P, W)
     active = load(S2, 0) != 0.0
     powered = active | (splat(P[L.BEFORE_SWITCH * LANES]) != 0.0)
     for j in range(n):

@@ -10,7 +10,9 @@ failures) is decided per lane, with the scalar kernels. A lane whose row has end
 the next row not yet taken by any thread, so lanes stay busy until the batch runs dry;
 a lane with no row left keeps stepping a copy of its last state, and is ignored. One
 4-lane evaluation costs about 1.4 scalar ones (268 against 196 ns, paper model), so a
-batch gains from lanes once it has more rows than threads.
+batch gains from lanes once it has more rows than threads (24 runs on 2 threads: 2.0 to
+2.2 times faster for the paper model in both dynamics variants, 1.8 to 2.0 for the
+planar arm).
 
 Covers what :func:`supports` accepts: dopri5 without ode45 ``Refine`` points, and the
 physics :func:`exoarm.physics.lanes.supports` covers; other batches use

@@ -117,10 +117,11 @@ def simulate_batch(model: Model,
                    workers: int | None = None, lanes: bool = True) -> BatchResult:
     """Simulate many variants of a model in parallel over the CPU cores.
 
-    With more runs than threads, runs of the paper's closed-form dynamics (without
-    armature inductance, dopri5, no ode45 ``Refine`` points) go four at a time through
-    SIMD lanes (:mod:`exoarm.simulation.lanes`); other batches run one at a time per
-    thread. Either way each run's numbers are bit for bit those of :func:`simulate`.
+    With more runs than threads, runs of one structure (same arm, cuffs and dynamics
+    variant; dopri5 without ode45 ``Refine`` points; no armature inductance) go four at
+    a time through SIMD lanes (:mod:`exoarm.simulation.lanes`); other batches run one
+    at a time per thread. Either way each run's numbers are bit for bit those of
+    :func:`simulate`.
 
     Parameters
     ----------
