@@ -78,6 +78,57 @@ def _interpolate(y: np.ndarray, k1: np.ndarray, k3: np.ndarray, k4: np.ndarray,
                              + b6 * k6[i] + b7 * k7[i])
 
 
+@jit
+def first_step(rh: float, rtol: float, t0: float, t1: float, hmax: float) -> float:
+    """ode45's initial step |h| (s), from ``rh = max_i |f_i(t0, y0)| / max(|y_i|,
+    atol/rtol)``."""
+    rh /= 0.8 * rtol ** POW
+    absh = min(hmax, t1 - t0)
+    if absh * rh > 1.0:
+        absh = 1.0 / rh
+    return absh
+
+
+@jit
+def next_step(t: float, t1: float, absh: float, hmax: float) -> tuple:
+    """(hmin, |h|, h, last): the step from t (s) toward t1, clipped to [hmin, hmax],
+    stretched to land on t1 if within 10 %."""
+    hmin = 16.0 * np.spacing(t)
+    absh = min(hmax, max(hmin, absh))
+    h = absh
+    last = False
+    if 1.1 * absh >= abs(t1 - t):
+        h = t1 - t
+        absh = abs(h)
+        last = True
+    return hmin, absh, h, last
+
+
+@jit
+def scaled_error(k1: float, k3: float, k4: float, k5: float, k6: float, k7: float,
+                 y: float, ynew: float, threshold: float) -> float:
+    """One component's error estimate (per unit h) over max(|y|, |y_new|, atol/rtol)."""
+    e = E1 * k1 + E3 * k3 + E4 * k4 + E5 * k5 + E6 * k6 + E7 * k7
+    return abs(e) / max(max(abs(y), abs(ynew)), threshold)
+
+
+@jit
+def shrunk_step(absh: float, hmin: float, err: float, rtol: float, first: bool) -> float:
+    """|h| after a rejected step: ode45's factor on the first failure, halving after."""
+    if first:
+        if math.isinf(err):
+            return max(hmin, 0.1 * absh)
+        return max(hmin, absh * max(0.1, 0.8 * (rtol / err) ** POW))
+    return max(hmin, 0.5 * absh)
+
+
+@jit
+def grown_step(absh: float, err: float, rtol: float) -> float:
+    """|h| after a step accepted at the first try (at most 5 times larger)."""
+    temp = 1.25 * (err / rtol) ** POW
+    return absh / temp if temp > 0.2 else 5.0 * absh
+
+
 @jit_call
 def dopri5(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: float,
            t1: float, store: bool, Y_out: np.ndarray, acc: np.ndarray,
@@ -105,20 +156,11 @@ def dopri5(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: flo
     rh = 0.0
     for i in range(ny):
         rh = max(rh, abs(k1[i]) / max(abs(y[i]), threshold))
-    rh /= 0.8 * rtol ** POW
-    absh = min(hmax, t1 - t0)
-    if absh * rh > 1.0:
-        absh = 1.0 / rh
+    absh = first_step(rh, rtol, t0, t1, hmax)
     done = False
     steps = 0
     while not done:
-        hmin = 16.0 * np.spacing(t)
-        absh = min(hmax, max(hmin, absh))
-        h = absh
-        if 1.1 * absh >= abs(t1 - t):
-            h = t1 - t
-            absh = abs(h)
-            done = True
+        hmin, absh, h, done = next_step(t, t1, absh, hmax)
         nofailed = True
         while True:
             for i in range(ny):
@@ -145,10 +187,8 @@ def dopri5(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: flo
             cnt[S.CNT_NFEV] += 6
             err = 0.0
             for i in range(ny):
-                e = (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i]
-                     + E7 * k7[i])
-                sc = max(max(abs(y[i]), abs(ynew[i])), threshold)
-                err = max(err, abs(e) / sc)
+                err = max(err, scaled_error(k1[i], k3[i], k4[i], k5[i], k6[i], k7[i], y[i],
+                                            ynew[i], threshold))
             err *= absh
             if not math.isfinite(err):
                 err = math.inf
@@ -158,14 +198,8 @@ def dopri5(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: flo
                     bad = S.bad_state(ynew)
                     info[0], info[1] = t, float(bad)
                     return S.BLOWUP if bad >= 0 else S.STEP_TOO_SMALL
-                if nofailed:
-                    nofailed = False
-                    if math.isinf(err):
-                        absh = max(hmin, 0.1 * absh)
-                    else:
-                        absh = max(hmin, absh * max(0.1, 0.8 * (rtol / err) ** POW))
-                else:
-                    absh = max(hmin, 0.5 * absh)
+                absh = shrunk_step(absh, hmin, err, rtol, nofailed)
+                nofailed = False
                 h = absh
                 done = False
             else:
@@ -192,8 +226,7 @@ def dopri5(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: flo
                 S.accumulate_refined(t + h * r / refine, ytmp, p, w, scratch, acc)
             S.accumulate_refined(tnew, ynew, p, w, scratch, acc)
         if nofailed:
-            temp = 1.25 * (err / rtol) ** POW
-            absh = absh / temp if temp > 0.2 else 5.0 * absh
+            absh = grown_step(absh, err, rtol)
         t = tnew
         for i in range(ny):
             y[i] = ynew[i]

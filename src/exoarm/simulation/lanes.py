@@ -81,11 +81,7 @@ def _start_segment(p: np.ndarray, Y: np.ndarray, K: np.ndarray, l: int,
     for i in range(ny):
         K[0, i * LANES + l] = k1[i]
         rh = max(rh, abs(k1[i]) / max(abs(y1[i]), threshold))
-    rh /= 0.8 * rtol ** D.POW
-    absh = min(lane[l, HMAX], t1 - t0)
-    if absh * rh > 1.0:
-        absh = 1.0 / rh
-    lane[l, ABSH] = absh
+    lane[l, ABSH] = D.first_step(rh, rtol, t0, t1, lane[l, HMAX])
     lane[l, DONE] = 0.0
     lane[l, RETRY] = 0.0
     lane[l, STEPS] = 0.0
@@ -260,15 +256,10 @@ def run_lanes(P: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
             if lane[l, ROW] < 0.0:
                 Hl[l] = 0.0
             elif lane[l, RETRY] == 0.0:
-                t, t1 = lane[l, T], lane[l, T1]
-                hmin = 16.0 * np.spacing(t)
-                absh = min(lane[l, HMAX], max(hmin, lane[l, ABSH]))
-                h = absh
-                if 1.1 * absh >= abs(t1 - t):
-                    h = t1 - t
-                    absh = abs(h)
-                    lane[l, DONE] = 1.0
+                _, absh, h, last = D.next_step(lane[l, T], lane[l, T1], lane[l, ABSH],
+                                               lane[l, HMAX])
                 lane[l, ABSH], Hl[l] = absh, h
+                lane[l, DONE] = 1.0 if last else 0.0
                 lane[l, NOFAILED] = 1.0
             T0[l] = lane[l, T]
             Tnew[l] = lane[l, T1] if lane[l, DONE] != 0.0 else lane[l, T] + Hl[l]
@@ -288,10 +279,8 @@ def run_lanes(P: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
             err = 0.0
             for i in range(ny):
                 q = i * LANES + l
-                e = (D.E1 * K[0, q] + D.E3 * K[2, q] + D.E4 * K[3, q] + D.E5 * K[4, q]
-                     + D.E6 * K[5, q] + D.E7 * K[6, q])
-                sc = max(max(abs(Y[q]), abs(Ynew[q])), threshold)
-                err = max(err, abs(e) / sc)
+                err = max(err, D.scaled_error(K[0, q], K[2, q], K[3, q], K[4, q], K[5, q],
+                                              K[6, q], Y[q], Ynew[q], threshold))
             err *= absh
             if not math.isfinite(err):
                 err = math.inf
@@ -303,14 +292,8 @@ def run_lanes(P: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
                     info[b, 0], info[b, 1] = t, float(bad)
                     ended = S.BLOWUP if bad >= 0 else S.STEP_TOO_SMALL
                 else:
-                    if lane[l, NOFAILED] != 0.0:
-                        lane[l, NOFAILED] = 0.0
-                        if math.isinf(err):
-                            absh = max(hmin, 0.1 * absh)
-                        else:
-                            absh = max(hmin, absh * max(0.1, 0.8 * (rtol / err) ** D.POW))
-                    else:
-                        absh = max(hmin, 0.5 * absh)
+                    absh = D.shrunk_step(absh, hmin, err, rtol, lane[l, NOFAILED] != 0.0)
+                    lane[l, NOFAILED] = 0.0
                     lane[l, ABSH] = Hl[l] = absh
                     lane[l, DONE] = 0.0
                     lane[l, RETRY] = 1.0
@@ -326,8 +309,7 @@ def run_lanes(P: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
                 else:
                     _samples(p, Y, K, l, t, tnew, h, w, y1, scratch, dummy, acc[b], cnt[b])
                     if lane[l, NOFAILED] != 0.0:
-                        temp = 1.25 * (err / rtol) ** D.POW
-                        absh = absh / temp if temp > 0.2 else 5.0 * absh
+                        absh = D.grown_step(absh, err, rtol)
                     lane[l, ABSH] = absh
                     lane[l, T] = tnew
                     for i in range(ny):
