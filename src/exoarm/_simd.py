@@ -253,15 +253,12 @@ def _vneg(typingctx, a):  # noqa: ARG001
     return f64x4(a), codegen
 
 
-@intrinsic
-def _mask_or(typingctx, a, b):  # noqa: ARG001
-    if not (isinstance(a, F64x4Mask) and isinstance(b, F64x4Mask)):
+def _make_vector_overload(impl, accepts):
+    def ov(a, b):
+        if accepts(a, b):
+            return lambda a, b: impl(a, b)
         return None
-
-    def codegen(context, builder, sig, args):
-        return builder.or_(args[0], args[1])
-
-    return f64x4mask(a, b), codegen
+    return ov
 
 
 def _involves_vec(*ts) -> bool:
@@ -271,24 +268,11 @@ def _involves_vec(*ts) -> bool:
 
 for _op, _impl in ((operator.add, _vadd), (operator.sub, _vsub), (operator.mul, _vmul),
                    (operator.truediv, _vdiv)):
-    def _make(impl):
-        def ov(a, b):
-            if _involves_vec(a, b):
-                return lambda a, b: impl(a, b)
-            return None
-        return ov
-    overload(_op)(_make(_impl))
+    overload(_op)(_make_vector_overload(_impl, _involves_vec))
 
 for _op, _cmp in ((operator.lt, "<"), (operator.le, "<="), (operator.gt, ">"),
-                  (operator.ge, ">="), (operator.eq, "=="),
-                  (operator.ne, "!=")):
-    def _make_cmp(impl):
-        def ov(a, b):
-            if _involves_vec(a, b):
-                return lambda a, b: impl(a, b)
-            return None
-        return ov
-    overload(_op)(_make_cmp(_compare(_cmp)))
+                  (operator.ge, ">="), (operator.eq, "=="), (operator.ne, "!=")):
+    overload(_op)(_make_vector_overload(_compare(_cmp), _involves_vec))
 
 
 @overload(operator.neg)
@@ -298,29 +282,26 @@ def _ov_neg(a):
     return None
 
 
-@intrinsic
-def _mask_and(typingctx, a, b):  # noqa: ARG001
-    if not (isinstance(a, F64x4Mask) and isinstance(b, F64x4Mask)):
-        return None
+def _mask_op(op_name: str):
+    @intrinsic
+    def impl(typingctx, a, b):  # noqa: ARG001
+        if not (isinstance(a, F64x4Mask) and isinstance(b, F64x4Mask)):
+            return None
 
-    def codegen(context, builder, sig, args):
-        return builder.and_(args[0], args[1])
+        def codegen(context, builder, sig, args):
+            return getattr(builder, op_name)(args[0], args[1])
 
-    return f64x4mask(a, b), codegen
+        return f64x4mask(a, b), codegen
 
-
-@overload(operator.or_)
-def _ov_or(a, b):
-    if isinstance(a, F64x4Mask) and isinstance(b, F64x4Mask):
-        return lambda a, b: _mask_or(a, b)
-    return None
+    return impl
 
 
-@overload(operator.and_)
-def _ov_and(a, b):
-    if isinstance(a, F64x4Mask) and isinstance(b, F64x4Mask):
-        return lambda a, b: _mask_and(a, b)
-    return None
+def _both_masks(a, b) -> bool:
+    return isinstance(a, F64x4Mask) and isinstance(b, F64x4Mask)
+
+
+for _op, _impl in ((operator.or_, _mask_op("or_")), (operator.and_, _mask_op("and_"))):
+    overload(_op)(_make_vector_overload(_impl, _both_masks))
 
 
 @overload(operator.pow)
