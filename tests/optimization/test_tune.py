@@ -170,3 +170,19 @@ def test_optimize_rejects_bad_variables(tmp_path):
         p = cli("optimize", "--vars", vars_, "--np", "4", "--generations", "1", cwd=tmp_path)
         _, err = p.communicate(timeout=120)
         assert p.returncode == 2 and msg in err and "Traceback" not in err, err
+
+
+def test_a_point_the_model_rejects_does_not_spoil_its_chunk(paper):
+    # points are simulated in chunks, as one batch; a value the model file's rules reject
+    # (here a negative saturation force) fails only its own point
+    from exoarm.optimization.evaluator import Evaluator
+
+    model = paper.with_overrides({"scenario.T": 0.5})
+    ev = Evaluator(model, parse_variables("cuffs.4.Fmax=-1:2"), parse_objective("rms_eF4", 4),
+                   workers=1)
+    got = ev.evaluate(np.array([[1.0], [-0.5], [2.0]]))
+    assert [e.status for e in got] == [0, -1, 0] and "cuffs.4.Fmax" in got[1].message
+    assert np.isinf(got[1].objective)
+    for e in (got[0], got[2]):
+        single = exoarm.simulate(model, overrides={"cuffs.4.Fmax": e.x[0]})
+        assert e.objective == single.metrics.rms_eF[3]

@@ -1,9 +1,11 @@
 """Evaluating candidate points by simulation, over worker processes.
 
-Each point is one simulation (metrics only). With ``workers > 1`` points go to a pool of
-processes (spawned, so that no compiled-thread state is forked) and every result is
-handed to ``on_result`` as soon as it completes, so that a caller can store it before the
-rest of the batch is done.
+Each point is one simulation (metrics only). Points go out in chunks of up to
+:data:`CHUNK`, each simulated as one batch (4 at a time in SIMD lanes where the model
+allows, :mod:`exoarm.simulation.lanes`; a point's numbers do not depend on its chunk).
+With ``workers > 1`` chunks go to a pool of processes (spawned, so that no
+compiled-thread state is forked); every result is handed to ``on_result`` as soon as its
+chunk completes, so that a caller can store it before the rest of the batch is done.
 """
 
 from __future__ import annotations
@@ -38,6 +40,10 @@ class Evaluation:
 
 _WORKER: dict[str, Any] = {}
 
+CHUNK = 8
+"""Most points per task: two rounds of a worker's 4 lanes, small enough that the chunks
+of a generation keep every process busy to the end."""
+
 
 def _die_with_parent() -> None:
     """On Linux, have the kernel kill this worker when its parent dies (even by SIGKILL),
@@ -62,22 +68,29 @@ def _init_worker(source: Mapping[str, Any], name: str) -> None:
     _WORKER["model"] = build_model(source, origin=name)
 
 
-def _simulate(model: Model, overrides: dict[str, Any]) -> tuple[dict | None, int, str, float]:
+Result = tuple[dict | None, int, str, float]
+
+
+def _simulate(model: Model, rows: list[dict[str, Any]]) -> list[Result]:
+    """(metrics or None, status, message, wall time) of each row's simulation; the wall
+    time is the chunk's, shared equally. A row the model rejects gets status -1."""
     from exoarm.errors import ModelError
     from exoarm.simulation.simulate import simulate_batch
 
     t0 = time.perf_counter()
     try:
-        b = simulate_batch(model, [overrides], workers=1)
-    except ModelError as exc:  # e.g. a variable value the model rejects
-        return None, -1, str(exc), time.perf_counter() - t0
-    status = int(b.status[0])
-    metrics = b.metrics[0].to_dict() if status == 0 else None
-    return metrics, status, b.messages[0], time.perf_counter() - t0
+        b = simulate_batch(model, rows, workers=1)
+    except ModelError as exc:  # e.g. a variable value the model rejects: find which
+        if len(rows) == 1:
+            return [(None, -1, str(exc), time.perf_counter() - t0)]
+        return [res for row in rows for res in _simulate(model, [row])]
+    wall = (time.perf_counter() - t0) / len(rows)
+    return [(b.metrics[i].to_dict() if b.status[i] == 0 else None, int(b.status[i]),
+             b.messages[i], wall) for i in range(len(rows))]
 
 
-def _worker_task(overrides: dict[str, Any]) -> tuple[dict | None, int, str, float]:
-    return _simulate(_WORKER["model"], overrides)
+def _worker_task(rows: list[dict[str, Any]]) -> list[Result]:
+    return _simulate(_WORKER["model"], rows)
 
 
 class Evaluator:
@@ -117,7 +130,7 @@ class Evaluator:
         """The model overrides of one point."""
         return {v.path: float(xi) for v, xi in zip(self.variables, x, strict=True)}
 
-    def _score(self, x: np.ndarray, res: tuple[dict | None, int, str, float]) -> Evaluation:
+    def _score(self, x: np.ndarray, res: Result) -> Evaluation:
         metrics, status, message, wall = res
         obj = self.objective.of_metrics(metrics, status) if metrics is not None else float("inf")
         return Evaluation(x=tuple(float(v) for v in x), objective=obj, metrics=metrics,
@@ -129,21 +142,26 @@ class Evaluator:
         ``on_result(i, evaluation)`` as each completes."""
         points = np.atleast_2d(np.asarray(points, dtype=float))
         out: list[Evaluation | None] = [None] * len(points)
-        if self.workers == 1:
-            for i, x in enumerate(points):
-                out[i] = self._score(x, _simulate(self.model, self.overrides(x)))
+        size = max(1, min(CHUNK, -(-len(points) // (2 * self.workers))))
+        chunks = [list(range(i, min(i + size, len(points))))
+                  for i in range(0, len(points), size)]
+
+        def finish(chunk: list[int], results: list[Result]) -> None:
+            for i, res in zip(chunk, results, strict=True):
+                out[i] = self._score(points[i], res)
                 if on_result:
                     on_result(i, out[i])
+
+        if self.workers == 1:
+            for chunk in chunks:
+                finish(chunk, _simulate(self.model, [self.overrides(points[i]) for i in chunk]))
             return out  # type: ignore[return-value]
         if self._pool is None:
             self._pool = cf.ProcessPoolExecutor(
                 max_workers=self.workers, mp_context=mp.get_context("spawn"),
                 initializer=_init_worker, initargs=(dict(self.model.source), self.model.name))
-        futures = {self._pool.submit(_worker_task, self.overrides(x)): i
-                   for i, x in enumerate(points)}
+        futures = {self._pool.submit(_worker_task, [self.overrides(points[i]) for i in chunk]):
+                   chunk for chunk in chunks}
         for fut in cf.as_completed(futures):
-            i = futures[fut]
-            out[i] = self._score(points[i], fut.result())
-            if on_result:
-                on_result(i, out[i])
+            finish(futures[fut], fut.result())
         return out  # type: ignore[return-value]
