@@ -38,9 +38,10 @@ sys.path.insert(0, str(HERE))
 
 TOL = {"solver.rtol": 1e-6, "solver.atol": 1e-6}
 FIRST_CALL = (
-    "import time; t0 = time.perf_counter(); import exoarm; "
+    "import os, time; t0 = time.perf_counter(); import exoarm; "
     "m = exoarm.load_model('paper2023', {'solver.rtol': 1e-6, 'solver.atol': 1e-6}); "
     "exoarm.simulate(m); exoarm.simulate_batch(m, [{}]); "
+    "exoarm.simulate_batch(m, [{}] * ((os.cpu_count() or 1) + 1)); "  # the lane kernels
     "print(time.perf_counter() - t0)"
 )
 
