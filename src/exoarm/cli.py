@@ -151,7 +151,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", default="runs/reproduce", help="run folder")
     rep.add_argument("--model", default="paper2023", help=argparse.SUPPRESS)
     rep.add_argument("--study", choices=("full", "quick", "none"), default="full",
-                     help="optimization study: full (paper settings, ~1 h on 2 cores), "
+                     help="optimization study: full (paper settings, ~30 min on 2 cores), "
                           "quick (test-sized), none")
     rep.add_argument("--workers", type=int, default=None, help="threads (default all cores)")
     rep.set_defaults(func=cmd_reproduce)
