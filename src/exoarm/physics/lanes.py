@@ -8,8 +8,10 @@ The physics is the scalar kernels' own pure functions (``human.human_force``,
 ``controller``, ``motor``, ``kinematics.compose_dh``, ``paper_dynamics.paper_formulas``,
 ``trig.sincos_select``), compiled for vectors: each lane computes what
 :func:`exoarm.physics.system.evaluate` computes for its parameters, in the same order.
-Only the orchestration (loops over joints, rows, cuffs; the Cholesky solve) is written
-here again, over vectors instead of scalars.
+Only the orchestration (the loops over joints, D-H rows, cuffs and point masses of
+``kinematics.link_frames``, ``rigid_body.rigid_body_terms`` and ``system.outputs``, and
+the Cholesky solve) is written here again, over vectors instead of scalars; the tests
+hold it to the scalar kernels bit for bit.
 
 All lanes share the model's structure (joints, D-H rows, cuffs and their links, point
 masses' links, dynamics variant), read from lane 0. Covered: both dynamics variants
@@ -100,13 +102,6 @@ def _sincos(x) -> tuple:
             if not abs(xi) < LIMIT:
                 s, c = insert(s, i, math.sin(xi)), insert(c, i, math.cos(xi))
     return s, c
-
-
-@jit
-def _frame(W: np.ndarray, k: int) -> tuple:
-    r, o = W_R + 9 * k, W_O + 3 * k
-    return (_v(W, r), _v(W, r + 1), _v(W, r + 2), _v(W, r + 3), _v(W, r + 4), _v(W, r + 5),
-            _v(W, r + 6), _v(W, r + 7), _v(W, r + 8), _v(W, o), _v(W, o + 1), _v(W, o + 2))
 
 
 @jit
