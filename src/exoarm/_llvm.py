@@ -19,17 +19,10 @@ from numba.extending import intrinsic
 def sqrt(typingctx, x):  # noqa: ARG001 (Numba's intrinsic signature)
     """Square root of a float64 or of each lane of an :class:`exoarm._simd.F64x4`
     (IEEE, correctly rounded; nan below 0)."""
-    from exoarm._simd import F64x4, f64x4
+    from exoarm._simd import F64x4, f64x4, vector_call
 
     if isinstance(x, F64x4):
-        vty = ir.VectorType(ir.DoubleType(), 4)
-
-        def vcodegen(context, builder, signature, args):
-            fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(vty, [vty]),
-                                                "llvm.sqrt.v4f64")
-            return builder.call(fn, [args[0]])
-
-        return f64x4(x), vcodegen
+        return f64x4(x), vector_call("sqrt")
     if not isinstance(x, types.Float):
         return None
     sig = types.float64(types.float64)

@@ -26,7 +26,6 @@ WIDTH = 4
 _D = ir.DoubleType()
 _V = ir.VectorType(_D, WIDTH)
 _M = ir.VectorType(ir.IntType(1), WIDTH)
-_FLAGS = ()
 
 
 class F64x4(types.Type):
@@ -186,18 +185,25 @@ def any_lane(typingctx, mask):  # noqa: ARG001
     return types.boolean(mask), codegen
 
 
+def _involves_vec(*ts) -> bool:
+    return any(isinstance(t, F64x4) for t in ts) and all(
+        isinstance(t, F64x4) or _is_num(t) for t in ts)
+
+
+def _both_masks(a, b) -> bool:
+    return isinstance(a, F64x4Mask) and isinstance(b, F64x4Mask)
+
+
 def _binary(op_name: str):
     @intrinsic
     def impl(typingctx, a, b):  # noqa: ARG001
-        if not (isinstance(a, F64x4) or isinstance(b, F64x4)):
-            return None
-        if not ((_is_num(a) or isinstance(a, F64x4)) and (_is_num(b) or isinstance(b, F64x4))):
+        if not _involves_vec(a, b):
             return None
 
         def codegen(context, builder, sig, args):
             va = _as_vec(context, builder, args[0], sig.args[0])
             vb = _as_vec(context, builder, args[1], sig.args[1])
-            return getattr(builder, op_name)(va, vb, flags=_FLAGS)
+            return getattr(builder, op_name)(va, vb)  # no fast-math flags (exoarm._jit)
 
         return f64x4(a, b), codegen
 
@@ -207,7 +213,7 @@ def _binary(op_name: str):
 def _compare(op: str):
     @intrinsic
     def impl(typingctx, a, b):  # noqa: ARG001
-        if not (isinstance(a, F64x4) or isinstance(b, F64x4)):
+        if not _involves_vec(a, b):
             return None
 
         def codegen(context, builder, sig, args):
@@ -222,18 +228,23 @@ def _compare(op: str):
     return impl
 
 
+def vector_call(name: str):
+    """Codegen calling the LLVM intrinsic ``llvm.<name>.v4f64`` on one vector argument
+    (also used by :func:`exoarm._llvm.sqrt` for vectors)."""
+    def codegen(context, builder, sig, args):
+        fnty = ir.FunctionType(_V, [_V])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, f"llvm.{name}.v4f64")
+        return builder.call(fn, [args[0]])
+
+    return codegen
+
+
 def _unary_intrinsic(name: str):
     @intrinsic
     def impl(typingctx, a):  # noqa: ARG001
         if not isinstance(a, F64x4):
             return None
-
-        def codegen(context, builder, sig, args):
-            fnty = ir.FunctionType(_V, [_V])
-            fn = cgutils.get_or_insert_function(builder.module, fnty, f"llvm.{name}.v4f64")
-            return builder.call(fn, [args[0]])
-
-        return f64x4(a), codegen
+        return f64x4(a), vector_call(name)
 
     return impl
 
@@ -261,11 +272,6 @@ def _make_vector_overload(impl, accepts):
     return ov
 
 
-def _involves_vec(*ts) -> bool:
-    return any(isinstance(t, F64x4) for t in ts) and all(
-        isinstance(t, F64x4) or _is_num(t) for t in ts)
-
-
 for _op, _impl in ((operator.add, _vadd), (operator.sub, _vsub), (operator.mul, _vmul),
                    (operator.truediv, _vdiv)):
     overload(_op)(_make_vector_overload(_impl, _involves_vec))
@@ -285,7 +291,7 @@ def _ov_neg(a):
 def _mask_op(op_name: str):
     @intrinsic
     def impl(typingctx, a, b):  # noqa: ARG001
-        if not (isinstance(a, F64x4Mask) and isinstance(b, F64x4Mask)):
+        if not _both_masks(a, b):
             return None
 
         def codegen(context, builder, sig, args):
@@ -294,10 +300,6 @@ def _mask_op(op_name: str):
         return f64x4mask(a, b), codegen
 
     return impl
-
-
-def _both_masks(a, b) -> bool:
-    return isinstance(a, F64x4Mask) and isinstance(b, F64x4Mask)
 
 
 for _op, _impl in ((operator.or_, _mask_op("or_")), (operator.and_, _mask_op("and_"))):
