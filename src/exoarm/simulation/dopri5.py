@@ -79,9 +79,12 @@ def _interpolate(y: np.ndarray, k1: np.ndarray, k3: np.ndarray, k4: np.ndarray,
 
 
 @jit
-def first_step(rh: float, rtol: float, t0: float, t1: float, hmax: float) -> float:
-    """ode45's initial step |h| (s), from ``rh = max_i |f_i(t0, y0)| / max(|y_i|,
-    atol/rtol)``."""
+def first_step(f0: np.ndarray, y0: np.ndarray, threshold: float, rtol: float, t0: float,
+               t1: float, hmax: float) -> float:
+    """ode45's initial step |h| (s) from f0 = f(t0, y0); ``threshold`` is atol/rtol."""
+    rh = 0.0
+    for i in range(y0.shape[0]):
+        rh = max(rh, abs(f0[i]) / max(abs(y0[i]), threshold))
     rh /= 0.8 * rtol ** POW
     absh = min(hmax, t1 - t0)
     if absh * rh > 1.0:
@@ -153,10 +156,7 @@ def dopri5(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: flo
         info[0], info[1] = t, -1.0
         return S.NOT_POSITIVE_DEFINITE
     cnt[S.CNT_NFEV] += 1
-    rh = 0.0
-    for i in range(ny):
-        rh = max(rh, abs(k1[i]) / max(abs(y[i]), threshold))
-    absh = first_step(rh, rtol, t0, t1, hmax)
+    absh = first_step(k1, y, threshold, rtol, t0, t1, hmax)
     done = False
     steps = 0
     while not done:

@@ -77,11 +77,9 @@ def _start_segment(p: np.ndarray, Y: np.ndarray, K: np.ndarray, l: int,
         info[0], info[1] = t0, -1.0
         return S.NOT_POSITIVE_DEFINITE
     cnt[S.CNT_NFEV] += 1
-    rh = 0.0
     for i in range(ny):
         K[0, i * LANES + l] = k1[i]
-        rh = max(rh, abs(k1[i]) / max(abs(y1[i]), threshold))
-    lane[l, ABSH] = D.first_step(rh, rtol, t0, t1, lane[l, HMAX])
+    lane[l, ABSH] = D.first_step(k1, y1, threshold, rtol, t0, t1, lane[l, HMAX])
     lane[l, DONE] = 0.0
     lane[l, RETRY] = 0.0
     lane[l, STEPS] = 0.0
