@@ -66,9 +66,8 @@ def jit(func: Callable) -> numba.core.registry.CPUDispatcher:
     LLVM contract ``a * b + c`` made a scalar batch ~10 % faster, but it contracts
     scalar and vector code differently: lane and scalar runs then differed in the last
     bit, and through step-size control by ~1e-5 N in RMS(e_F4) at 1e-8); and array
-    arguments marked
-    ``noalias``: a kernel must never be given two views of overlapping memory (every
-    caller passes distinct arrays or disjoint rows of one buffer).
+    arguments marked ``noalias``: a kernel must never be given two views of overlapping
+    memory (every caller passes distinct arrays or disjoint rows of one buffer).
     """
     return _kernel(func, inline=True)
 

@@ -51,8 +51,9 @@ class StudySize:
 FULL = StudySize("full", grid=100, seeds=20, np_=50, generations=10, T=None)
 QUICK = StudySize("quick", grid=12, seeds=20, np_=6, generations=2, T=2.0)
 # converged for the objective: at 200 random gain pairs per reading RMS(e_F4) is within
-# 4e-4 N of RelTol 1e-10 (2 of 800 pairs up to 3.3e-3 N); 1e-6 was off by up to 0.1 N
-# (``python -m exoarm.reports.tolerance``)
+# 6.5e-5 N of RelTol 1e-10 in three readings, 3.2e-3 N in the in-plane + Lagrangian one;
+# 1e-6 was off by up to 0.16 N
+# (``python -m exoarm.reports.tolerance``; a few grid cells stay sensitive, see README)
 STUDY_TOL = {"solver.rtol": 1e-8, "solver.atol": 1e-8}
 
 

@@ -157,10 +157,10 @@ def simulate_batch(model: Model,
     threads = max(1, min(workers or os.cpu_count() or 1, numba.config.NUMBA_NUM_THREADS))
     previous = numba.get_num_threads()
     numba.set_num_threads(threads)
+    use_lanes = lanes and B > threads and lanes_support(P)
+    kernel = integrate_batch_lanes if use_lanes else integrate_batch
     try:
         t0 = time.perf_counter()
-        use_lanes = lanes and B > threads and lanes_support(P)
-        kernel = integrate_batch_lanes if use_lanes else integrate_batch
         kernel(P, acc, cnt, info, status, threads)
         wall = time.perf_counter() - t0
     finally:
