@@ -184,14 +184,6 @@ def _stages(Y: np.ndarray, K: np.ndarray, Ytmp: np.ndarray, Ynew: np.ndarray,
 
 
 @jit
-def _bad_lane(Y: np.ndarray, ny: int, l: int) -> int:
-    for i in range(ny):
-        if not (abs(Y[i * LANES + l]) < 1e12):
-            return i
-    return -1
-
-
-@jit
 def _refill(P: np.ndarray, PLn: np.ndarray, W: np.ndarray, Y: np.ndarray, K: np.ndarray,
             l: int, lane: np.ndarray, S2: np.ndarray, w: np.ndarray, y1: np.ndarray,
             k1: np.ndarray, scratch: np.ndarray, dummy: np.ndarray, acc: np.ndarray,
@@ -286,7 +278,7 @@ def run_lanes(P: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
             if err > rtol or OK[l] == 0.0:
                 cnt[b, S.CNT_NREJECT] += 1
                 if absh <= hmin:
-                    bad = _bad_lane(Ynew, ny, l)
+                    bad = S.bad_state(Ynew[l::LANES])
                     info[b, 0], info[b, 1] = t, float(bad)
                     ended = S.BLOWUP if bad >= 0 else S.STEP_TOO_SMALL
                 else:
@@ -300,7 +292,7 @@ def run_lanes(P: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
                 lane[l, RETRY] = 0.0
                 cnt[b, S.CNT_NACCEPT] += 1
                 lane[l, STEPS] += 1.0
-                bad = _bad_lane(Ynew, ny, l)
+                bad = S.bad_state(Ynew[l::LANES])
                 if bad >= 0:
                     info[b, 0], info[b, 1] = tnew, float(bad)
                     ended = S.BLOWUP
