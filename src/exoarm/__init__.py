@@ -4,26 +4,46 @@ The pipeline is model file -> :class:`Model` -> :func:`simulate` -> metrics ->
 figures and reports. Every public name is listed in ``__all__``.
 """
 
+from exoarm import components as _components  # noqa: F401 (registers the built-in types)
+from exoarm.components.registry import (
+    Param,
+    controller,
+    desired_force,
+    force_sensor,
+    intent,
+    wearer,
+)
 from exoarm.errors import ExoarmError, ModelError, SimulationError
 from exoarm.metrics import Metrics
 from exoarm.model.load import load_model, shipped_models
 from exoarm.model.params import Model
+from exoarm.physics.signals import CuffSignals, IntentSignals, JointSignals
+from exoarm.simulation import methods as _methods  # noqa: F401 (registers the methods)
 from exoarm.simulation.result import BatchResult, SimulationResult, SolverStats
 from exoarm.simulation.simulate import simulate, simulate_batch
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = [
     "BatchResult",
+    "CuffSignals",
     "ExoarmError",
+    "IntentSignals",
+    "JointSignals",
     "Metrics",
     "Model",
     "ModelError",
+    "Param",
     "SimulationError",
     "SimulationResult",
     "SolverStats",
+    "controller",
+    "desired_force",
+    "force_sensor",
+    "intent",
     "load_model",
     "shipped_models",
     "simulate",
     "simulate_batch",
+    "wearer",
 ]

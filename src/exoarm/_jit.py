@@ -17,18 +17,22 @@ from pathlib import Path
 import numba
 
 _HERE = Path(__file__).parent
-# Every file that defines compiled kernels or the constants they read.
-_KERNEL_FILES = ("_jit.py", "_llvm.py", "_simd.py", "model/layout.py", "model/schema.py",
-                 "physics/controller.py", "physics/human.py", "physics/kinematics.py",
-                 "physics/lanes.py", "physics/motor.py", "physics/paper_dynamics.py",
-                 "physics/rigid_body.py", "physics/system.py", "physics/trig.py",
-                 "physics/workspace.py", "simulation/dopri5.py", "simulation/driver.py",
-                 "simulation/lanes.py", "simulation/rk4.py", "simulation/sampling.py")
+# The files that define compiled kernels or the constants and tableaus they read; the
+# model layer (validation, error messages) is not among them, so editing it recompiles
+# nothing.
+_KERNEL_GLOBS = ("_jit.py", "_llvm.py", "_simd.py", "layout.py", "physics/*.py",
+                 "components/**/*.py", "simulation/*.py", "simulation/methods/*.py")
+
+
+def kernel_files() -> list[str]:
+    """The package files the kernel cache is keyed by, relative to the package."""
+    found = {p.relative_to(_HERE).as_posix() for g in _KERNEL_GLOBS for p in _HERE.glob(g)}
+    return sorted(found)
 
 
 def _source_hash() -> str:
     h = hashlib.sha256(numba.__version__.encode())
-    for name in _KERNEL_FILES:
+    for name in kernel_files():
         h.update(name.encode())
         h.update((_HERE / name).read_bytes())
     return h.hexdigest()[:16]
@@ -46,8 +50,9 @@ def _no_alias(flags):  # numba.core.compiler.Flags -> Flags
     return flags
 
 
-def _kernel(func: Callable, *, inline: bool) -> numba.core.registry.CPUDispatcher:
-    disp = numba.njit(**_OPTIONS, forceinline=inline)(func)
+def _kernel(func: Callable, *, inline: bool,
+            cache: bool = True) -> numba.core.registry.CPUDispatcher:
+    disp = numba.njit(**{**_OPTIONS, "cache": cache}, forceinline=inline)(func)
     # Numba's own switch for LLVM ``noalias`` on array arguments (what it uses for
     # ufunc kernels) has no decorator option; the dispatcher's compiler hook sets it.
     disp._compiler._customize_flags = _no_alias
@@ -77,6 +82,17 @@ def jit_call(func: Callable) -> numba.core.registry.CPUDispatcher:
     right-hand side and the solver loops, which are called from several places (inlining
     those multiplied compile time for no gain)."""
     return _kernel(func, inline=False)
+
+
+INLINE = {"forceinline": True, "_nrt": False, "error_model": "numpy"}
+"""``jit_options`` of every ``@overload`` implementation (accessors, ports): inlined into
+the caller like :func:`jit` kernels, no reference counting."""
+
+
+def jit_user(func: Callable) -> numba.core.registry.CPUDispatcher:
+    """As :func:`jit`, for a user's component: not cached on its own (it may come from
+    a notebook, with no file), since it is compiled into exoarm's cached kernels."""
+    return _kernel(func, inline=True, cache=False)
 
 
 jit_alloc = numba.njit(cache=True, error_model="numpy", nogil=True)

@@ -22,6 +22,8 @@ from llvmlite import ir
 from numba.core import cgutils, types
 from numba.extending import intrinsic, models, overload, register_model
 
+from exoarm._jit import INLINE
+
 WIDTH = 4
 _D = ir.DoubleType()
 _V = ir.VectorType(_D, WIDTH)
@@ -135,11 +137,13 @@ def select(mask, a, b):
     return a if mask else b
 
 
-@overload(select)
+@overload(select, jit_options=INLINE)
 def _ov_select(mask, a, b):
     if isinstance(mask, F64x4Mask):
         return lambda mask, a, b: _vselect(mask, a, b)
     if isinstance(mask, types.Boolean):
+        if isinstance(a, F64x4) or isinstance(b, F64x4):
+            return lambda mask, a, b: as_vector(a) if mask else as_vector(b)
         return lambda mask, a, b: a if mask else b
     return None
 
@@ -274,14 +278,14 @@ def _make_vector_overload(impl, accepts):
 
 for _op, _impl in ((operator.add, _vadd), (operator.sub, _vsub), (operator.mul, _vmul),
                    (operator.truediv, _vdiv)):
-    overload(_op)(_make_vector_overload(_impl, _involves_vec))
+    overload(_op, jit_options=INLINE)(_make_vector_overload(_impl, _involves_vec))
 
 for _op, _cmp in ((operator.lt, "<"), (operator.le, "<="), (operator.gt, ">"),
                   (operator.ge, ">="), (operator.eq, "=="), (operator.ne, "!=")):
-    overload(_op)(_make_vector_overload(_compare(_cmp), _involves_vec))
+    overload(_op, jit_options=INLINE)(_make_vector_overload(_compare(_cmp), _involves_vec))
 
 
-@overload(operator.neg)
+@overload(operator.neg, jit_options=INLINE)
 def _ov_neg(a):
     if isinstance(a, F64x4):
         return lambda a: _vneg(a)
@@ -303,32 +307,302 @@ def _mask_op(op_name: str):
 
 
 for _op, _impl in ((operator.or_, _mask_op("or_")), (operator.and_, _mask_op("and_"))):
-    overload(_op)(_make_vector_overload(_impl, _both_masks))
+    overload(_op, jit_options=INLINE)(_make_vector_overload(_impl, _both_masks))
 
 
-@overload(operator.pow)
+@overload(operator.pow, jit_options=INLINE)
 def _ov_pow(a, b):
     if isinstance(a, F64x4) and isinstance(b, types.IntegerLiteral) and b.literal_value == 2:
         return lambda a, b: _vmul(a, a)
     return None
 
 
-@overload(abs)
+@overload(abs, jit_options=INLINE)
 def _ov_abs(a):
     if isinstance(a, F64x4):
         return lambda a: _vabs(a)
     return None
 
 
-@overload(math.floor)
+@overload(math.floor, jit_options=INLINE)
 def _ov_floor(a):
     if isinstance(a, F64x4):
         return lambda a: _vfloor(a)
     return None
 
 
-@overload(math.sqrt)
+@overload(math.sqrt, jit_options=INLINE)
 def _ov_sqrt(a):
     if isinstance(a, F64x4):
         return lambda a: _vsqrt(a)
+    return None
+
+
+# ---------------------------------------------------------------------------------------
+# Generic access: one definition of an algorithm for one run and for 4 runs in lanes.
+#
+# A "slot array" is 1-D, shape (slots,), for one run, or 2-D, shape (slots, WIDTH),
+# C-contiguous, for WIDTH runs side by side (lane l of slot s at [s, l]). ``ld`` reads a
+# slot as a float or as a vector, ``st`` writes one; code written with them compiles for
+# both, and the mode follows from the arrays' dimensions. ``ldi`` reads a structural
+# integer (a count, an index), which every lane shares: it is lane 0's.
+
+
+@intrinsic
+def _row_load(typingctx, arr, index):  # noqa: ARG001
+    if not (isinstance(arr, types.Array) and arr.ndim == 2 and arr.dtype == types.float64):
+        return None
+
+    def codegen(context, builder, sig, args):
+        aryty = sig.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        idx = context.cast(builder, args[1], sig.args[1], types.intp)
+        zero = context.get_constant(types.intp, 0)
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [idx, zero])
+        return builder.load(builder.bitcast(ptr, _V.as_pointer()), align=8)
+
+    return f64x4(arr, index), codegen
+
+
+@intrinsic
+def _row_store(typingctx, arr, index, v):  # noqa: ARG001
+    if not (isinstance(arr, types.Array) and arr.ndim == 2 and isinstance(v, F64x4)):
+        return None
+
+    def codegen(context, builder, sig, args):
+        aryty = sig.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        idx = context.cast(builder, args[1], sig.args[1], types.intp)
+        zero = context.get_constant(types.intp, 0)
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [idx, zero])
+        builder.store(args[2], builder.bitcast(ptr, _V.as_pointer()), align=8)
+        return context.get_dummy_value()
+
+    return types.none(arr, index, v), codegen
+
+
+def _is_slots(a, ndim: int) -> bool:
+    return isinstance(a, types.Array) and a.ndim == ndim
+
+
+def ld(A, s):
+    """Slot s of a slot array: ``A[s]`` (1-D) or the vector of its lanes (2-D)."""
+    return A[s]
+
+
+@overload(ld, jit_options=INLINE)
+def _ov_ld(A, s):
+    if _is_slots(A, 1):
+        return lambda A, s: A[s]
+    if _is_slots(A, 2):
+        return lambda A, s: _row_load(A, s)
+    return None
+
+
+def ldi(A, s):
+    """Slot s of a slot array as an int, from lane 0 (structure every lane shares)."""
+    return int(A[s])
+
+
+@overload(ldi, jit_options=INLINE)
+def _ov_ldi(A, s):
+    if _is_slots(A, 1):
+        return lambda A, s: int(A[s])
+    if _is_slots(A, 2):
+        return lambda A, s: int(A[s, 0])
+    return None
+
+
+def st(A, s, v):
+    """Write v (a float, or a vector for 2-D) into slot s; a float fills every lane."""
+    A[s] = v
+
+
+@overload(st, jit_options=INLINE)
+def _ov_st(A, s, v):
+    if _is_slots(A, 1) and _is_num(v):
+        def impl(A, s, v):
+            A[s] = v
+        return impl
+    if _is_slots(A, 2) and isinstance(v, F64x4):
+        return lambda A, s, v: _row_store(A, s, v)
+    if _is_slots(A, 2) and _is_num(v):
+        return lambda A, s, v: _row_store(A, s, splat(v))
+    return None
+
+
+def lget(A, s, l):
+    """Lane l of slot s, a float (1-D arrays have one lane)."""
+    return A[s]
+
+
+@overload(lget, jit_options=INLINE)
+def _ov_lget(A, s, l):
+    if _is_slots(A, 1):
+        return lambda A, s, l: A[s]
+    if _is_slots(A, 2):
+        return lambda A, s, l: A[s, l]
+    return None
+
+
+def lset(A, s, l, v):
+    """Set lane l of slot s to the float v."""
+    A[s] = v
+
+
+@overload(lset, jit_options=INLINE)
+def _ov_lset(A, s, l, v):
+    if _is_slots(A, 1):
+        def impl1(A, s, l, v):
+            A[s] = v
+        return impl1
+    if _is_slots(A, 2):
+        def impl2(A, s, l, v):
+            A[s, l] = v
+        return impl2
+    return None
+
+
+def lanes(z):
+    """How many runs a value of z's type holds side by side: 1 for a float, 4 for a
+    vector (a compile-time constant)."""
+    return 1
+
+
+@overload(lanes, jit_options=INLINE)
+def _ov_lanes(z):
+    if isinstance(z, F64x4):
+        return lambda z: WIDTH
+    if _is_num(z) or isinstance(z, types.Boolean):
+        return lambda z: 1
+    return None
+
+
+def slots(z, n):
+    """A zeroed slot array of n slots for runs of z's type: shape (n,) or (n, 4)."""
+    import numpy as np
+
+    return np.zeros(n)
+
+
+@overload(slots, jit_options={"forceinline": True})
+def _ov_slots(z, n):
+    import numpy as np
+
+    if isinstance(z, F64x4):
+        return lambda z, n: np.zeros((n, WIDTH))
+    if _is_num(z):
+        return lambda z, n: np.zeros(n)
+    return None
+
+
+@overload(lane, jit_options=INLINE)
+def _ov_lane_float(v, i):
+    if _is_num(v):
+        return lambda v, i: v
+    return None
+
+
+@overload(insert, jit_options=INLINE)
+def _ov_insert_float(v, i, x):
+    if _is_num(v):
+        return lambda v, i, x: x
+    return None
+
+
+@overload(any_lane, jit_options=INLINE)
+def _ov_any_lane_bool(mask):
+    if isinstance(mask, types.Boolean):
+        return lambda mask: mask
+    return None
+
+
+@intrinsic
+def _splat_mask(typingctx, b):  # noqa: ARG001
+    if not isinstance(b, types.Boolean):
+        return None
+
+    def codegen(context, builder, sig, args):
+        bit = context.cast(builder, args[0], sig.args[0], types.boolean)
+        v = ir.Constant(_M, ir.Undefined)
+        for i in range(WIDTH):
+            v = builder.insert_element(v, bit, ir.Constant(ir.IntType(32), i))
+        return v
+
+    return f64x4mask(b), codegen
+
+
+@intrinsic
+def _mask_not(typingctx, m):  # noqa: ARG001
+    if not isinstance(m, F64x4Mask):
+        return None
+
+    def codegen(context, builder, sig, args):
+        return builder.not_(args[0])
+
+    return f64x4mask(m), codegen
+
+
+def mask_not(m):
+    """Logical not of a bool or of each lane of a mask."""
+    return not m
+
+
+@overload(mask_not, jit_options=INLINE)
+def _ov_mask_not(m):
+    if isinstance(m, F64x4Mask):
+        return lambda m: _mask_not(m)
+    if isinstance(m, types.Boolean):
+        return lambda m: not m
+    return None
+
+
+def _mixed_mask(a, b) -> bool:
+    return ((isinstance(a, F64x4Mask) and isinstance(b, types.Boolean))
+            or (isinstance(a, types.Boolean) and isinstance(b, F64x4Mask)))
+
+
+@overload(operator.or_, jit_options=INLINE)
+def _ov_or_mixed(a, b):
+    if not _mixed_mask(a, b):
+        return None
+    if isinstance(a, types.Boolean):
+        return lambda a, b: _splat_mask(a) | b
+    return lambda a, b: a | _splat_mask(b)
+
+
+@overload(operator.and_, jit_options=INLINE)
+def _ov_and_mixed(a, b):
+    if not _mixed_mask(a, b):
+        return None
+    if isinstance(a, types.Boolean):
+        return lambda a, b: _splat_mask(a) & b
+    return lambda a, b: a & _splat_mask(b)
+
+
+def as_vector(x):
+    """x as a vector: itself if it is one, else every lane equal to the number x."""
+    return x
+
+
+@overload(as_vector, jit_options=INLINE)
+def _ov_as_vector(x):
+    if isinstance(x, F64x4):
+        return lambda x: x
+    if _is_num(x):
+        return lambda x: splat(x)
+    return None
+
+
+def zero_like(A):
+    """0.0 of the mode of slot array A: a float for 1-D, a vector for 2-D."""
+    return 0.0
+
+
+@overload(zero_like, jit_options=INLINE)
+def _ov_zero_like(A):
+    if _is_slots(A, 1):
+        return lambda A: 0.0
+    if _is_slots(A, 2):
+        return lambda A: splat(0.0)
     return None

@@ -77,8 +77,8 @@ def plot_result(result: SimulationResult, kind: str = "angles", ax: Any = None) 
         sym, unit = ((r"\theta", "rad") if kind == "angles" else (r"\omega", "rad/s"))
         for j in range(n):
             a = axes[j]
-            a.axhline(desired[j], color="tab:red", ls="--", lw=1.2,
-                      label=f"desired ${sym}_{{ds}}$")
+            a.plot(t, desired[:, j], color="tab:red", ls="--", lw=1.2,
+                   label=f"desired ${sym}_{{ds}}$")
             a.plot(t, actual[:, j], color="tab:blue", lw=1.0, label=f"measured ${sym}$")
             a.set_ylabel(f"${sym}_{j + 1}$ ({unit})")
         title = ("Joint angles (paper Fig. 3)" if kind == "angles"

@@ -1,7 +1,8 @@
 """Metrics of a run: RMS of the force errors (Eq. 19) and joint-angle errors.
 
-The compiled loop sums squares at every grid sample; :func:`metrics_from_sums` turns the
-sums into the values reported. :func:`rms` is the same definition on stored arrays.
+The compiled loop sums squares at every output sample (:mod:`exoarm.layout`, the
+accumulator); :func:`metrics_from_sums` turns the sums into the values reported. :func:`rms`
+is the same definition on stored arrays.
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from exoarm.simulation import sampling as S
+from exoarm import layout as L
 
 
 def rms(x: np.ndarray, axis: int = 0) -> np.ndarray:
@@ -59,19 +60,27 @@ class Metrics:
 
 def metrics_from_sums(acc: np.ndarray, n_joints: int, n_cuffs: int) -> Metrics:
     """Build :class:`Metrics` from the accumulator of one run."""
-    count = acc[S.ACC_COUNT]
-    sums = acc[S.ACC_SUM_EF2:S.ACC_SUM_EF2 + n_cuffs]
-    ref_count = acc[S.ACC_REF_COUNT]
-    ref = acc[S.ACC_REF_SUM_EF2:S.ACC_REF_SUM_EF2 + n_cuffs]
+    count = acc[L.ACC_COUNT]
+    sums = acc[L.ACC_SUM_EF2:L.ACC_SUM_EF2 + n_cuffs]
+    ref_count = acc[L.ACC_REF_COUNT]
+    ref = acc[L.ACC_REF_SUM_EF2:L.ACC_REF_SUM_EF2 + n_cuffs]
     all_rms = float(np.sqrt(sums.sum() / (count * n_cuffs))) if n_cuffs else 0.0
     return Metrics(
         rms_eF=tuple(float(v) for v in np.sqrt(sums / count)),
         rms_eF_all=all_rms,
         rms_theta_error=tuple(float(v) for v in np.sqrt(
-            acc[S.ACC_SUM_TH2:S.ACC_SUM_TH2 + n_joints] / count)),
-        final_error=tuple(float(v) for v in acc[S.ACC_FINAL_ERR:S.ACC_FINAL_ERR + n_joints]),
-        peak_error=tuple(float(v) for v in acc[S.ACC_PEAK_ERR:S.ACC_PEAK_ERR + n_joints]),
+            acc[L.ACC_SUM_TH2:L.ACC_SUM_TH2 + n_joints] / count)),
+        final_error=tuple(float(v) for v in acc[L.ACC_FINAL_ERR:L.ACC_FINAL_ERR + n_joints]),
+        peak_error=tuple(float(v) for v in acc[L.ACC_PEAK_ERR:L.ACC_PEAK_ERR + n_joints]),
         n_samples=int(count),
         rms_eF_steps=(tuple(float(v) for v in np.sqrt(ref / ref_count)) if ref_count else None),
         n_step_samples=int(ref_count),
     )
+
+
+def failed_metrics(n_joints: int, n_cuffs: int) -> Metrics:
+    """The metrics of a run that did not finish: +inf everywhere."""
+    inf = float("inf")
+    return Metrics(rms_eF=(inf,) * n_cuffs, rms_eF_all=inf, rms_theta_error=(inf,) * n_joints,
+                   final_error=(inf,) * n_joints, peak_error=(inf,) * n_joints, n_samples=0,
+                   rms_eF_steps=None, n_step_samples=0)

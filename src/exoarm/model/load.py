@@ -1,8 +1,11 @@
-"""Loading model files and applying ``--set PATH=VALUE`` overrides."""
+"""Loading model files, their own component files, and ``--set PATH=VALUE`` overrides."""
 
 from __future__ import annotations
 
 import copy
+import hashlib
+import importlib.util
+import sys
 import tomllib
 from collections.abc import Mapping
 from importlib import resources
@@ -20,20 +23,56 @@ def shipped_models() -> list[str]:
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
-def _read(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
+def _read(name_or_path: str | Path) -> tuple[dict[str, Any], str, Path | None]:
     text_path = Path(name_or_path)
     if str(name_or_path) in shipped_models():
         res = resources.files("exoarm.model") / "models" / f"{name_or_path}.toml"
-        text, origin = res.read_text(encoding="utf-8"), f"{name_or_path}.toml"
+        text, origin, folder = res.read_text(encoding="utf-8"), f"{name_or_path}.toml", None
     elif text_path.is_file():
         text, origin = text_path.read_text(encoding="utf-8"), str(text_path)
+        folder = text_path.resolve().parent
     else:
         raise ModelError(f"model {str(name_or_path)!r}: no such file and no shipped model "
                          f"of that name (shipped: {', '.join(shipped_models())})")
     try:
-        return tomllib.loads(text), origin
+        return tomllib.loads(text), origin, folder
     except tomllib.TOMLDecodeError as exc:
         raise ModelError(f"{origin}: not valid TOML: {exc}") from None
+
+
+_LOADED: dict[str, str] = {}  # resolved path -> module name
+
+
+def load_plugins(paths: list[str] | tuple[str, ...], origin: str = "model") -> None:
+    """Import Python files that define component types (each once per process).
+
+    Parameters
+    ----------
+    paths : sequence of str
+        File paths (``[model] components`` of a model file, already resolved).
+    origin : str
+        Name used at the start of error messages.
+    """
+    for i, path in enumerate(paths):
+        where = f"{origin}: model.components.{i + 1}"
+        file = Path(path)
+        if not file.is_file():
+            raise ModelError(f"{where}: no such file {path!r}")
+        key = str(file.resolve())
+        if key in _LOADED:
+            continue
+        name = f"exoarm_user_{file.stem}_{hashlib.sha1(key.encode()).hexdigest()[:8]}"
+        spec = importlib.util.spec_from_file_location(name, key)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        try:
+            spec.loader.exec_module(module)
+        except Exception as exc:  # a user's file: report it in one line
+            del sys.modules[name]
+            line = f" (line {exc.lineno})" if isinstance(exc, SyntaxError) else ""
+            raise ModelError(f"{where}: {file.name}: {type(exc).__name__}: {exc}{line}"
+                             ) from None
+        _LOADED[key] = name
 
 
 def load_model(name_or_path: str | Path = "paper2023",
@@ -47,12 +86,23 @@ def load_model(name_or_path: str | Path = "paper2023",
     overrides : mapping, optional
         Field path to value, applied before validation (see :func:`apply_overrides`).
 
+    The file's own component files (``[model] components``, paths relative to the
+    file) are imported first, so that the types they define can be selected.
+
     Returns
     -------
     Model
     """
-    raw, origin = _read(name_or_path)
-    return build_model(apply_overrides(raw, overrides or {}), origin=origin)
+    raw, origin, folder = _read(name_or_path)
+    raw = apply_overrides(raw, overrides or {})
+    meta = raw.get("model", {})
+    plugins = meta.get("components", []) if isinstance(meta, dict) else []
+    if isinstance(plugins, list) and plugins and all(isinstance(p, str) for p in plugins):
+        base = folder or Path.cwd()
+        resolved = [str((base / p).resolve()) for p in plugins]
+        load_plugins(resolved, origin)
+        raw["model"] = {**meta, "components": resolved}
+    return build_model(raw, origin=origin)
 
 
 def apply_overrides(raw: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:

@@ -2,18 +2,19 @@
 
 Every physical number of a simulation lives here and nowhere else; the classes are
 built only by :func:`exoarm.model.schema.build_model` from a TOML mapping, and are
-immutable. Vectors are tuples with one entry per joint (joint 1 first).
+immutable. Vectors are tuples with one entry per joint (joint 1 first). A model turns
+back into its model-file mapping with :meth:`Model.to_mapping`, which is what overrides
+and worker processes start from.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
 Vec3 = tuple[float, float, float]
+Value = float | tuple[float, ...]
 
 
 @dataclass(frozen=True)
@@ -124,14 +125,49 @@ class Motors:
     La: tuple[float, ...]
 
     @property
-    def stall_torque(self) -> np.ndarray:
-        """Maximum allowed (stall) torques s_i = mu U_max k_t / R_a of Eq. (13), N m."""
-        return np.array(self.mu) * np.array(self.Umax) * np.array(self.kt) / np.array(self.Ra)
+    def stall_torque(self) -> tuple[float, ...]:
+        """Stall torques s_i = mu U_max k_t / R_a of Eq. (13), N m."""
+        return tuple(m * u * k / r for m, u, k, r in
+                     zip(self.mu, self.Umax, self.kt, self.Ra, strict=True))
+
+
+@dataclass(frozen=True)
+class Component:
+    """A selected component: its type and the values of its declared parameters.
+
+    Parameters are read as attributes (``model.controller.H1``) or from :attr:`params`.
+    Per-joint values are tuples, one entry per joint.
+
+    Attributes
+    ----------
+    type : str
+        The type name (``"hybrid"``); see :mod:`exoarm.model.components`.
+    values : tuple of (str, value)
+        Parameter name and value, in the type's declared order.
+    """
+
+    type: str
+    values: tuple[tuple[str, Value], ...] = ()
+
+    @property
+    def params(self) -> dict[str, Value]:
+        """Parameter name -> value."""
+        return dict(self.values)
+
+    def __getattr__(self, name: str) -> Value:
+        for key, value in object.__getattribute__(self, "values"):
+            if key == name:
+                return value
+        raise AttributeError(f"{self.type!r} has no parameter {name!r}")
 
 
 @dataclass(frozen=True)
 class Cuff:
     """A cuff where the wearer's force acts and is measured (Eq. 5 to 7, 10, 11).
+
+    The geometry belongs to the device; ``wearer`` holds this cuff's parameters of the
+    wearer model (``[human] type``), e.g. K, B, Fmax and lever for ``cuff-springs``,
+    also readable as attributes (``cuff.K``).
 
     Attributes
     ----------
@@ -142,56 +178,22 @@ class Cuff:
     axis : Vec3
         Unit direction of the force in the link's D-H frame.
     joint : int
-        Joint whose angle and speed errors drive the cuff's spring-damper, 1..n.
-    lever : float
-        Lever l_i between the force line and the joint axis, m.
-    K : float
-        Stiffness of the wearer's virtual spring, N/m.
-    B : float
-        Damping of the wearer's virtual damper, N s/m.
-    Fmax : float
-        Saturation force F_max,i, N (> 0).
+        Joint whose angle and speed errors drive the cuff, 1..n.
+    wearer : tuple of (str, float)
+        The wearer model's parameters at this cuff.
     """
 
     link: int
     position: Vec3
     axis: Vec3
     joint: int
-    lever: float
-    K: float
-    B: float
-    Fmax: float
+    wearer: tuple[tuple[str, float], ...] = ()
 
-
-@dataclass(frozen=True)
-class Controller:
-    """Feedback hybrid force/position controller, Eq. (8) and (12).
-
-    Attributes
-    ----------
-    H1 : float
-        Force-feedback gain (dimensionless).
-    H2 : float
-        Position gain, N m/rad.
-    a : float
-        Desired-force speed coefficient, N s/rad.
-    b : float
-        Desired-force angle coefficient, N/rad.
-    c : float
-        Desired-force gravity coefficient (Table 2 prints N; it multiplies G_i, N m).
-    P1 : float
-        Weight of the disturbance in the measured force, Eq. (10).
-    P2 : float
-        Weight of the wearer's force in the measured force, Eq. (10).
-    """
-
-    H1: float
-    H2: float
-    a: float
-    b: float
-    c: float
-    P1: float
-    P2: float
+    def __getattr__(self, name: str) -> float:
+        for key, value in object.__getattribute__(self, "wearer"):
+            if key == name:
+                return value
+        raise AttributeError(f"cuff has no parameter {name!r}")
 
 
 @dataclass(frozen=True)
@@ -218,14 +220,15 @@ class Disturbance:
 
 @dataclass(frozen=True)
 class Scenario:
-    """The two-stage scenario, Eq. (17) and (18).
+    """The run: the wearer's intent (a component), initial state, duration and stages.
 
     Attributes
     ----------
-    theta_ds, omega_ds : tuple of float
-        Desired joint angles (rad) and speeds (rad/s).
+    intent : Component
+        The wearer's intended motion theta_ds(t), omega_ds(t) (``[scenario] type``);
+        its parameters are also readable as attributes (``scenario.theta_ds``).
     theta0, omega0 : tuple of float
-        Initial joint angles (rad) and speeds (rad/s).
+        Initial joint angles (rad) and speeds (rad/s), Eq. (18).
     T : float
         Final time, s.
     t_switch : float
@@ -236,13 +239,15 @@ class Scenario:
         ``"shorted"`` (zero voltage; back-EMF brakes the joints).
     """
 
-    theta_ds: tuple[float, ...]
-    omega_ds: tuple[float, ...]
+    intent: Component
     theta0: tuple[float, ...]
     omega0: tuple[float, ...]
     T: float
     t_switch: float
     before_switch: str
+
+    def __getattr__(self, name: str) -> Value:
+        return getattr(object.__getattribute__(self, "intent"), name)
 
 
 @dataclass(frozen=True)
@@ -252,13 +257,17 @@ class Solver:
     Attributes
     ----------
     method : str
-        ``"dopri5"`` (adaptive Dormand-Prince 5(4), ode45's error control) or ``"rk4"``.
+        Runge-Kutta method: ``"dopri5"`` (ode45's Dormand-Prince 5(4)), ``"bs23"``
+        (ode23's Bogacki-Shampine 3(2)) or ``"rk4"``.
+    step_control : str
+        ``"adaptive"`` (MATLAB's error control; methods with an error estimate) or
+        ``"fixed"`` (``substeps`` equal steps per output interval).
     rtol, atol : float
-        Relative and absolute tolerances of ``dopri5`` (ode45 defaults 1e-3, 1e-6).
+        Relative and absolute tolerances of adaptive steps (ode45 defaults 1e-3, 1e-6).
     dt : float
         Output sample interval, s; metrics are computed on this grid.
     substeps : int
-        ``rk4`` steps per output interval (fixed step ``dt / substeps``).
+        Fixed steps per output interval (``step_control = "fixed"``).
     max_steps : int
         Step budget; exceeding it stops the run with an error.
     refine : int
@@ -267,6 +276,7 @@ class Solver:
     """
 
     method: str
+    step_control: str
     rtol: float
     atol: float
     dt: float
@@ -280,19 +290,36 @@ class Model:
     """A complete, validated exoskeleton-and-wearer model.
 
     Build with :func:`exoarm.load_model`; derive variants with :meth:`with_overrides`.
+    Dynamics queries (M, C, G, frames, cuff Jacobians) are functions of a model in
+    :mod:`exoarm.dynamics`.
+
+    Attributes
+    ----------
+    name, description, reference : str
+        From the ``[model]`` table.
+    plugins : tuple of str
+        Python files that define the model's own component types (absolute paths),
+        imported before the model is validated.
+    arm, variant, motors, cuffs, human, controller, desired_force, force_sensor,
+    disturbance, scenario, solver
+        The sections of the model file; ``variant`` is the arm dynamics type.
     """
 
     name: str
     description: str
+    reference: str
+    plugins: tuple[str, ...]
     arm: Arm
     variant: str
     motors: Motors
+    human: Component
     cuffs: tuple[Cuff, ...]
-    controller: Controller
+    controller: Component
+    desired_force: Component
+    force_sensor: Component
     disturbance: Disturbance
     scenario: Scenario
     solver: Solver
-    source: Mapping[str, Any] = field(repr=False, compare=False, hash=False)
 
     @property
     def n_joints(self) -> int:
@@ -311,40 +338,49 @@ class Model:
         from exoarm.model.load import apply_overrides
         from exoarm.model.schema import build_model
 
-        inertia = any(k.split(".")[0] in ("arm", "masses", "dynamics") for k in overrides)
-        return build_model(apply_overrides(self.source, overrides), origin=self.name,
-                           check_inertia=inertia)
+        if not overrides:
+            return self
+        return build_model(apply_overrides(self.to_mapping(), overrides), origin=self.name)
 
-    # Physics accessors (compiled kernels behind them) ---------------------------------
-    def mass_matrix(self, q: Any) -> np.ndarray:
-        """Joint-space inertia matrix M(q) of Eq. (3), kg m^2, for the model's variant."""
-        from exoarm.physics.evaluate import dynamics_terms
+    def to_mapping(self) -> dict[str, Any]:
+        """The model as a complete model-file mapping (every default written out):
+        ``build_model(model.to_mapping())`` gives the same model."""
+        arm = self.arm
 
-        return dynamics_terms(self, q, np.zeros(self.n_joints))[0]
+        def comp(c: Component, **extra: Any) -> dict[str, Any]:
+            return {"type": c.type, **{k: _plain(v) for k, v in c.values}, **extra}
 
-    def coriolis(self, q: Any, qd: Any) -> np.ndarray:
-        """Coriolis and centrifugal vector C(q, qd) of Eq. (3), N m."""
-        from exoarm.physics.evaluate import dynamics_terms
+        sc = self.scenario
+        so = self.solver
+        return {
+            "model": {"name": self.name, "description": self.description,
+                      "source": self.reference, "components": list(self.plugins)},
+            "arm": {"gravity": list(arm.gravity),
+                    "dh": [{"a": r.a, "alpha": r.alpha, "d": r.d, "offset": r.offset,
+                            "fixed": r.fixed} for r in arm.dh],
+                    "link_inertia": list(arm.link_inertia),
+                    "motor_inertia": list(arm.motor_inertia), "friction": list(arm.friction)},
+            "masses": [{"link": m.link, "mass": m.mass, "position": list(m.position)}
+                       for m in arm.masses],
+            "dynamics": {"variant": self.variant},
+            "motors": {k: list(getattr(self.motors, k))
+                       for k in ("kt", "ke", "Ra", "mu", "Umax", "La")},
+            "human": {"type": self.human.type},
+            "cuffs": [{"link": c.link, "position": list(c.position), "axis": list(c.axis),
+                       "joint": c.joint, **dict(c.wearer)} for c in self.cuffs],
+            "controller": comp(self.controller),
+            "desired_force": comp(self.desired_force),
+            "force_sensor": comp(self.force_sensor),
+            "disturbance": {"amplitude": self.disturbance.amplitude,
+                            "frequency": self.disturbance.frequency,
+                            "phase": self.disturbance.phase, "offset": self.disturbance.offset},
+            "scenario": comp(sc.intent, theta0=list(sc.theta0), omega0=list(sc.omega0), T=sc.T,
+                             t_switch=sc.t_switch, before_switch=sc.before_switch),
+            "solver": {"method": so.method, "step_control": so.step_control, "rtol": so.rtol,
+                       "atol": so.atol, "dt": so.dt, "substeps": so.substeps,
+                       "max_steps": so.max_steps, "refine": so.refine},
+        }
 
-        return dynamics_terms(self, q, qd)[1]
 
-    def gravity(self, q: Any) -> np.ndarray:
-        """Gravity vector G(q) of Eq. (3), N m."""
-        from exoarm.physics.evaluate import dynamics_terms
-
-        return dynamics_terms(self, q, np.zeros(self.n_joints))[2]
-
-    def forward_kinematics(self, q: Any) -> np.ndarray:
-        """Homogeneous transforms of the link frames, shape (n + 1, 4, 4).
-
-        Entry 0 is the base frame {0}, entry k the D-H frame of link k, Eq. (2).
-        """
-        from exoarm.physics.evaluate import link_transforms
-
-        return link_transforms(self, q)
-
-    def cuff_jacobians(self, q: Any) -> tuple[np.ndarray, np.ndarray]:
-        """Position Jacobians J_i (3 x n, m/rad) and rotations R_i^0 of every cuff's link."""
-        from exoarm.physics.evaluate import cuff_jacobians
-
-        return cuff_jacobians(self, q)
+def _plain(v: Value) -> Any:
+    return list(v) if isinstance(v, tuple) else v

@@ -3,6 +3,9 @@
 Every check raises :class:`~exoarm.errors.ModelError` with one line of the form
 ``"<origin>: <field path>: <what is wrong>"``. Field paths are the ``--set`` paths;
 list entries are numbered from 1 (``cuffs.3.K``), as links and joints are in the paper.
+Component sections (controller, wearer, desired force, force sensor, scenario, dynamics,
+integrator) are validated against the declarations of their selected type
+(:mod:`exoarm.model.components`).
 """
 
 from __future__ import annotations
@@ -12,12 +15,13 @@ import re
 from collections.abc import Mapping
 from typing import Any
 
-import numpy as np
-
 from exoarm.errors import ModelError
+from exoarm.layout import MAX_CUFFS, MAX_JOINTS, MAX_MASSES, MAX_ROWS
+from exoarm.model import components
+from exoarm.model.components import ComponentSpec
 from exoarm.model.params import (
     Arm,
-    Controller,
+    Component,
     Cuff,
     DHRow,
     Disturbance,
@@ -28,45 +32,40 @@ from exoarm.model.params import (
     Solver,
 )
 
-MAX_JOINTS = 7
-MAX_ROWS = 14
-MAX_CUFFS = 8
-MAX_MASSES = 16
-
-VARIANTS = ("paper", "rigid-body")
-METHODS = ("dopri5", "rk4")
 BEFORE_SWITCH = ("open", "shorted")
+STEP_CONTROLS = ("adaptive", "fixed")
 AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 
-SECTIONS = {
-    "model": {"name", "description", "source"},
+# Keys of the sections that are not component parameters.
+FIXED_KEYS = {
+    "model": {"name", "description", "source", "components"},
     "arm": {"gravity", "dh", "link_inertia", "motor_inertia", "friction"},
-    "masses": None,
     "dynamics": {"variant"},
     "motors": {"kt", "ke", "Ra", "mu", "Umax", "La"},
-    "cuffs": None,
-    "controller": {"H1", "H2", "a", "b", "c", "P1", "P2"},
+    "human": {"type"},
+    "controller": {"type"},
+    "desired_force": {"type"},
+    "force_sensor": {"type"},
     "disturbance": {"amplitude", "frequency", "phase", "offset"},
-    "scenario": {"theta_ds", "omega_ds", "theta0", "omega0", "T", "t_switch", "before_switch"},
-    "solver": {"method", "rtol", "atol", "dt", "substeps", "max_steps", "refine"},
+    "scenario": {"type", "theta0", "omega0", "T", "t_switch", "before_switch"},
+    "solver": {"method", "step_control", "rtol", "atol", "dt", "substeps", "max_steps",
+               "refine"},
 }
+ARRAYS = {"masses", "cuffs"}
 DH_KEYS = {"a", "alpha", "d", "offset", "fixed"}
 MASS_KEYS = {"link", "mass", "position"}
-CUFF_KEYS = {"link", "position", "axis", "joint", "lever", "K", "B", "Fmax"}
-SOLVER_DEFAULTS = {
-    "method": "dopri5",
-    "rtol": 1e-3,
-    "atol": 1e-6,
-    "dt": 1e-3,
-    "substeps": 10,
-    "max_steps": 5_000_000,
-    "refine": 0,
-}
+CUFF_KEYS = {"link", "position", "axis", "joint"}
+SOLVER_DEFAULTS = {"rtol": 1e-3, "atol": 1e-6, "dt": 1e-3, "substeps": 10,
+                   "max_steps": 5_000_000, "refine": 0}
+# Fields of earlier model files that now live elsewhere: path -> where.
+MOVED = {"controller.a": "desired_force.a", "controller.b": "desired_force.b",
+         "controller.c": "desired_force.c", "controller.P1": "force_sensor.P1",
+         "controller.P2": "force_sensor.P2"}
 _PI_RE = re.compile(r"^\s*([+-]?\s*\d*\.?\d*)\s*\*?\s*pi\s*(?:/\s*(\d+\.?\d*))?\s*$")
 
 
-class _Checker:
-    """Collects the origin (file name) so every message starts the same way."""
+class Checker:
+    """Validators that raise one-line errors starting with the origin (file name)."""
 
     def __init__(self, origin: str) -> None:
         self.origin = origin
@@ -80,8 +79,10 @@ class _Checker:
         if keys is not None:
             unknown = sorted(set(raw) - keys)
             if unknown:
-                raise self.fail(f"{path}.{unknown[0]}" if path else unknown[0],
-                                f"unknown key (allowed: {', '.join(sorted(keys))})")
+                where = f"{path}.{unknown[0]}" if path else unknown[0]
+                if where in MOVED:
+                    raise self.fail(where, f"moved: write it as {MOVED[where]}")
+                raise self.fail(where, f"unknown key (allowed: {', '.join(sorted(keys))})")
         return raw
 
     def require(self, raw: Mapping[str, Any], key: str, path: str) -> Any:
@@ -122,6 +123,11 @@ class _Checker:
             raise self.fail(path, f"must be >= 0, got {x:g}")
         return x
 
+    def checked(self, value: Any, path: str, check: str) -> float:
+        """A number passing one of ``components.CHECKS``."""
+        return {"number": self.number, "positive": self.positive,
+                "nonnegative": self.nonnegative}[check](value, path)
+
     def integer(self, value: Any, path: str, lo: int, hi: int) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise self.fail(path, f"expected an integer, got {value!r}")
@@ -134,21 +140,20 @@ class _Checker:
             raise self.fail(path, f"must be one of {', '.join(options)}, got {value!r}")
         return value
 
-    def vector(self, value: Any, path: str, n: int, kind: str = "number") -> tuple[float, ...]:
+    def vector(self, value: Any, path: str, n: int, check: str = "number",
+               what: str = "joint") -> tuple[float, ...]:
         if isinstance(value, int | float) and not isinstance(value, bool):
             value = [value] * n  # a scalar stands for the same value at every joint
         if not isinstance(value, list | tuple):
             raise self.fail(path, f"expected a list of {n} numbers, got {value!r}")
         if len(value) != n:
-            raise self.fail(path, f"expected {n} values (one per joint), got {len(value)}")
-        check = {"number": self.number, "positive": self.positive,
-                 "nonnegative": self.nonnegative}[kind]
-        return tuple(check(v, f"{path}.{i + 1}") for i, v in enumerate(value))
+            raise self.fail(path, f"expected {n} values (one per {what}), got {len(value)}")
+        return tuple(self.checked(v, f"{path}.{i + 1}", check) for i, v in enumerate(value))
 
     def vec3(self, value: Any, path: str) -> tuple[float, float, float]:
-        x = self.vector(value, path, 3) if isinstance(value, list | tuple) else None
-        if x is None:
+        if not isinstance(value, list | tuple):
             raise self.fail(path, f"expected a list of 3 numbers, got {value!r}")
+        x = self.vector(value, path, 3, what="coordinate")
         return (x[0], x[1], x[2])
 
     def array_of_tables(self, value: Any, path: str, most: int) -> list[Mapping[str, Any]]:
@@ -159,15 +164,42 @@ class _Checker:
         return value
 
 
-def check_controller_value(origin: str, path: str, value: Any) -> float:
-    """Validate a new value of one controller field (``"controller.H1"``, ...) exactly as
-    :func:`build_model` does: a finite number. For batches that vary only gains."""
-    return _Checker(origin).number(value, path)
+def param_value(ck: Checker, spec: ComponentSpec, name: str, value: Any, path: str,
+                n_joints: int) -> float | tuple[float, ...]:
+    """Validate one value of a declared parameter of ``spec`` (path: its field path)."""
+    p = spec.param(name)
+    if p is None:
+        raise ck.fail(path, f"not a parameter of {spec.kind.replace('_', ' ')} type "
+                      f"{spec.name!r}")
+    if p.per == "joint":
+        return ck.vector(value, path, n_joints, p.check)
+    return ck.checked(value, path, p.check)
 
 
-def build_model(raw: Mapping[str, Any], *, origin: str = "model",
-                check_inertia: bool = True) -> Model:
+def _component(ck: Checker, kind: str, raw: Mapping[str, Any], n: int,
+               extra: set[str] = frozenset()) -> Component:
+    """The component selected in section ``raw`` and its non-per-cuff parameters."""
+    section, key, default = components.KINDS[kind]
+    spec = components.lookup(kind, raw.get(key, default), ck.origin, f"{section}.{key}")
+    own = [p for p in spec.params if p.per != "cuff"]
+    ck.table(raw, section, FIXED_KEYS[section] | extra | {p.name for p in own})
+    values = []
+    for p in own:
+        value = raw.get(p.name, p.default)
+        if value is None:
+            raise ck.fail(f"{section}.{p.name}", f"missing ({spec.name!r} needs it)")
+        values.append((p.name, param_value(ck, spec, p.name, value, f"{section}.{p.name}", n)))
+    return Component(spec.name, tuple(values))
+
+
+def build_model(raw: Mapping[str, Any], *, origin: str = "model") -> Model:
     """Validate a model mapping (parsed TOML) and build the frozen model.
+
+    Component types named in the mapping must be registered: the built-in ones are
+    when :mod:`exoarm` is imported, a file's own ones by
+    :func:`exoarm.model.load.load_plugins` (which :func:`~exoarm.model.load.load_model`
+    calls). Whether M(q) is positive definite needs the dynamics, so it is checked as
+    the first step of every simulation instead.
 
     Parameters
     ----------
@@ -175,9 +207,6 @@ def build_model(raw: Mapping[str, Any], *, origin: str = "model",
         The parsed model file, overrides already applied.
     origin : str
         Name used at the start of every error message (file or model name).
-    check_inertia : bool
-        Check that M(q) is positive definite (at theta0 and 32 random angles). Callers
-        that change only fields M does not depend on may skip it.
 
     Returns
     -------
@@ -188,14 +217,17 @@ def build_model(raw: Mapping[str, Any], *, origin: str = "model",
     ModelError
         On the first invalid field, naming it.
     """
-    ck = _Checker(origin)
-    ck.table(raw, "", set(SECTIONS))
-    for name, keys in SECTIONS.items():
-        if name in raw and keys is not None:
-            ck.table(raw[name], name, keys)
-    meta = raw.get("model", {})
+    ck = Checker(origin)
+    ck.table(raw, "", set(FIXED_KEYS) | ARRAYS)
+    for name in FIXED_KEYS:
+        if name in raw:
+            ck.table(raw[name], name, None)
+    meta = ck.table(raw.get("model", {}), "model", FIXED_KEYS["model"])
+    plugins = meta.get("components", [])
+    if not isinstance(plugins, list) or not all(isinstance(p, str) for p in plugins):
+        raise ck.fail("model.components", "expected a list of Python file paths")
 
-    arm_raw = ck.table(ck.require(raw, "arm", ""), "arm", SECTIONS["arm"])
+    arm_raw = ck.table(ck.require(raw, "arm", ""), "arm", FIXED_KEYS["arm"])
     rows = []
     for i, r in enumerate(ck.array_of_tables(ck.require(arm_raw, "dh", "arm"), "arm.dh",
                                              MAX_ROWS)):
@@ -230,12 +262,11 @@ def build_model(raw: Mapping[str, Any], *, origin: str = "model",
                                       "nonnegative"),
               friction=ck.vector(arm_raw.get("friction", 0.0), "arm.friction", n, "nonnegative"))
 
-    variant = ck.choice(raw.get("dynamics", {}).get("variant", "rigid-body"),
-                        "dynamics.variant", VARIANTS)
-    if variant == "paper":
-        _check_paper_variant(ck, arm)
+    dyn = ck.table(raw.get("dynamics", {}), "dynamics", FIXED_KEYS["dynamics"])
+    variant = components.lookup("dynamics", dyn.get("variant", components.KINDS["dynamics"][2]),
+                                origin, "dynamics.variant").name
 
-    mot = ck.table(ck.require(raw, "motors", ""), "motors", SECTIONS["motors"])
+    mot = ck.table(ck.require(raw, "motors", ""), "motors", FIXED_KEYS["motors"])
     motors = Motors(kt=ck.vector(ck.require(mot, "kt", "motors"), "motors.kt", n, "positive"),
                     ke=ck.vector(ck.require(mot, "ke", "motors"), "motors.ke", n, "nonnegative"),
                     Ra=ck.vector(ck.require(mot, "Ra", "motors"), "motors.Ra", n, "positive"),
@@ -244,62 +275,63 @@ def build_model(raw: Mapping[str, Any], *, origin: str = "model",
                                    "positive"),
                     La=ck.vector(mot.get("La", 0.0), "motors.La", n, "nonnegative"))
 
+    human = _component(ck, "human", raw.get("human", {}), n)
+    human_spec = components.lookup("human", human.type, origin, "human.type")
+    per_cuff = [p for p in human_spec.params if p.per == "cuff"]
     cuffs = []
     for i, c in enumerate(ck.array_of_tables(raw.get("cuffs", []), "cuffs", MAX_CUFFS)):
         p = f"cuffs.{i + 1}"
-        c = ck.table(c, p, CUFF_KEYS)
+        c = ck.table(c, p, CUFF_KEYS | {q.name for q in per_cuff})
         link = ck.require(c, "link", p)
         if isinstance(link, int) and not isinstance(link, bool) and not 1 <= link <= n:
             raise ck.fail(f"{p}.link", f"no link {link}: the arm has links 1..{n}")
-        axis = c.get("axis", "z")
-        if isinstance(axis, str):
-            if axis not in AXES:
-                raise ck.fail(f"{p}.axis", f"must be x, y, z or a 3-vector, got {axis!r}")
-            axis_v = AXES[axis]
-        else:
-            axis_v = ck.vec3(axis, f"{p}.axis")
-            norm = math.sqrt(sum(v * v for v in axis_v))
-            if norm == 0.0:
-                raise ck.fail(f"{p}.axis", "must not be the zero vector")
-            axis_v = (axis_v[0] / norm, axis_v[1] / norm, axis_v[2] / norm)
+        wearer = []
+        for q in per_cuff:
+            value = c.get(q.name, q.default)
+            if value is None:
+                raise ck.fail(f"{p}.{q.name}", f"missing (wearer model {human.type!r} "
+                              "needs it at every cuff)")
+            wearer.append((q.name, ck.checked(value, f"{p}.{q.name}", q.check)))
         cuffs.append(Cuff(link=ck.integer(link, f"{p}.link", 1, n),
                           position=ck.vec3(c.get("position", [0.0, 0.0, 0.0]), f"{p}.position"),
-                          axis=axis_v,
+                          axis=_axis(ck, c.get("axis", "z"), f"{p}.axis"),
                           joint=ck.integer(c.get("joint", link), f"{p}.joint", 1, n),
-                          lever=ck.number(ck.require(c, "lever", p), f"{p}.lever"),
-                          K=ck.nonnegative(ck.require(c, "K", p), f"{p}.K"),
-                          B=ck.nonnegative(ck.require(c, "B", p), f"{p}.B"),
-                          Fmax=ck.positive(ck.require(c, "Fmax", p), f"{p}.Fmax")))
+                          wearer=tuple(wearer)))
 
-    con = ck.table(ck.require(raw, "controller", ""), "controller", SECTIONS["controller"])
-    controller = Controller(**{k: ck.number(ck.require(con, k, "controller"), f"controller.{k}")
-                               for k in ("H1", "H2", "a", "b", "c", "P1", "P2")})
+    controller = _component(ck, "controller", ck.require(raw, "controller", ""), n)
+    desired_force = _component(ck, "desired_force", raw.get("desired_force", {}), n)
+    force_sensor = _component(ck, "force_sensor", raw.get("force_sensor", {}), n)
 
-    dis = ck.table(raw.get("disturbance", {}), "disturbance", SECTIONS["disturbance"])
+    dis = ck.table(raw.get("disturbance", {}), "disturbance", FIXED_KEYS["disturbance"])
     disturbance = Disturbance(**{k: ck.number(dis.get(k, 0.0), f"disturbance.{k}")
                                  for k in ("amplitude", "frequency", "phase", "offset")})
 
-    sc = ck.table(ck.require(raw, "scenario", ""), "scenario", SECTIONS["scenario"])
+    sc = ck.require(raw, "scenario", "")
+    intent = _component(ck, "scenario", ck.table(sc, "scenario", None), n)
     T = ck.positive(ck.require(sc, "T", "scenario"), "scenario.T")
     t_switch = ck.nonnegative(sc.get("t_switch", 0.0), "scenario.t_switch")
     if t_switch > T:
         raise ck.fail("scenario.t_switch", f"must be <= scenario.T = {T:g}, got {t_switch:g}")
     scenario = Scenario(
-        theta_ds=ck.vector(ck.require(sc, "theta_ds", "scenario"), "scenario.theta_ds", n),
-        omega_ds=ck.vector(sc.get("omega_ds", 0.0), "scenario.omega_ds", n),
+        intent=intent,
         theta0=ck.vector(sc.get("theta0", 0.0), "scenario.theta0", n),
         omega0=ck.vector(sc.get("omega0", 0.0), "scenario.omega0", n),
         T=T, t_switch=t_switch,
         before_switch=ck.choice(sc.get("before_switch", "open"), "scenario.before_switch",
                                 BEFORE_SWITCH))
 
-    so = {**SOLVER_DEFAULTS, **ck.table(raw.get("solver", {}), "solver", SECTIONS["solver"])}
+    so_raw = ck.table(raw.get("solver", {}), "solver", FIXED_KEYS["solver"])
+    method = components.lookup("method", so_raw.get("method", components.KINDS["method"][2]),
+                               origin, "solver.method")
+    so = {**SOLVER_DEFAULTS, **method.settings, **so_raw}
     dt = ck.positive(so["dt"], "solver.dt")
     if dt > T:
         raise ck.fail("solver.dt", f"must be <= scenario.T = {T:g}, got {dt:g}")
     if abs(T / dt - round(T / dt)) > 1e-6 * (T / dt):
         raise ck.fail("solver.dt", f"must divide scenario.T = {T:g} into whole samples")
-    solver = Solver(method=ck.choice(so["method"], "solver.method", METHODS),
+    solver = Solver(method=method.name,
+                    step_control=ck.choice(so.get("step_control", "adaptive"),
+                                           "solver.step_control", STEP_CONTROLS),
                     rtol=ck.positive(so["rtol"], "solver.rtol"),
                     atol=ck.positive(so["atol"], "solver.atol"),
                     dt=dt,
@@ -308,38 +340,31 @@ def build_model(raw: Mapping[str, Any], *, origin: str = "model",
                     refine=ck.integer(so["refine"], "solver.refine", 0, 16))
 
     model = Model(name=str(meta.get("name", origin)), description=str(meta.get("description", "")),
-                  arm=arm, variant=variant, motors=motors, cuffs=tuple(cuffs),
-                  controller=controller, disturbance=disturbance, scenario=scenario,
-                  solver=solver, source=raw)
-    if check_inertia:
-        _check_positive_definite(ck, model)
+                  reference=str(meta.get("source", "")), plugins=tuple(plugins), arm=arm,
+                  variant=variant, motors=motors, human=human, cuffs=tuple(cuffs),
+                  controller=controller, desired_force=desired_force,
+                  force_sensor=force_sensor, disturbance=disturbance, scenario=scenario,
+                  solver=solver)
+    for kind, name in (("dynamics", variant), ("human", human.type),
+                       ("controller", controller.type), ("desired_force", desired_force.type),
+                       ("force_sensor", force_sensor.type), ("scenario", intent.type),
+                       ("method", method.name)):
+        spec = components.lookup(kind, name, origin, kind)
+        problem = spec.check(model) if spec.check is not None else None
+        if problem is not None:
+            raise ck.fail(*problem)
     return model
 
 
-def _check_paper_variant(ck: _Checker, arm: Arm) -> None:
-    """The printed Eq. (20) to (22) only describe the paper's 4-DOF arm."""
-    if arm.n_joints != 4:
-        raise ck.fail("dynamics.variant", f"'paper' needs the paper's 4-joint arm, "
-                      f"this arm has {arm.n_joints} joints")
-    links = sorted(m.link for m in arm.masses)
-    if links != [2, 3, 4] or any(m.position != (0.0, 0.0, 0.0) for m in arm.masses):
-        raise ck.fail("dynamics.variant", "'paper' needs point masses on links 2, 3, 4 at "
-                      "their frame origins (the distal ends), as Eq. (20) to (22) assume")
-    gx, gy, gz = arm.gravity
-    if gx != 0.0 or gy != 0.0 or gz >= 0.0:
-        raise ck.fail("dynamics.variant", "'paper' needs gravity along -z of the base frame")
-
-
-def _check_positive_definite(ck: _Checker, model: Model) -> None:
-    """M(q) must be positive definite: checked at theta0 and at 32 seeded random angles."""
-    rng = np.random.default_rng(12345)
-    n = model.n_joints
-    samples = [np.array(model.scenario.theta0)] + [rng.uniform(-np.pi, np.pi, n)
-                                                     for _ in range(32)]
-    from exoarm.physics.evaluate import mass_matrices
-
-    for q, M in zip(samples, mass_matrices(model, samples), strict=True):
-        if not np.all(np.isfinite(M)) or np.linalg.eigvalsh(0.5 * (M + M.T))[0] <= 0.0:
-            raise ck.fail("arm", "the inertia matrix M(q) is not positive definite at "
-                          f"q = {np.array2string(q, precision=3)} rad (add link or motor "
-                          "inertia, or masses that move with every joint)")
+def _axis(ck: Checker, axis: Any, path: str) -> tuple[float, float, float]:
+    if isinstance(axis, str):
+        if axis not in AXES:
+            raise ck.fail(path, f"must be x, y, z or a 3-vector, got {axis!r}")
+        return AXES[axis]
+    v = ck.vec3(axis, path)
+    norm = math.sqrt(sum(x * x for x in v))
+    if norm == 0.0:
+        raise ck.fail(path, "must not be the zero vector")
+    if abs(norm - 1.0) <= 4e-16:  # already a unit vector: keep its bits
+        return v
+    return (v[0] / norm, v[1] / norm, v[2] / norm)

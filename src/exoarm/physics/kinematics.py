@@ -2,8 +2,11 @@
 
 Link frame k (k = 0 is the base after any leading fixed rows; k = 1..n the D-H frame of
 link k after its joint's row and the fixed rows that follow it) is stored in the
-workspace (see :mod:`~exoarm.physics.workspace`). Joint j (0-based) turns about the
-z axis of frame j, through its origin.
+workspace (:data:`exoarm.layout.W_R`, :data:`~exoarm.layout.W_O`). Joint j (0-based)
+turns about the z axis of frame j, through its origin.
+
+Every function here is generic (:mod:`exoarm._simd`): with 1-D arrays it computes one
+run, with 2-D slot arrays 4 runs at once.
 """
 
 from __future__ import annotations
@@ -11,9 +14,10 @@ from __future__ import annotations
 import numpy as np
 
 from exoarm._jit import jit
-from exoarm.model import layout as L
+from exoarm._simd import ld, st, zero_like
+from exoarm.layout import DH, DH_STRIDE, W_CS, W_O, W_R, Dh
+from exoarm.physics.structure import n_rows, row_is_joint
 from exoarm.physics.trig import sincos
-from exoarm.physics.workspace import W_CS, W_O, W_R, origin, rot
 
 
 @jit
@@ -23,12 +27,24 @@ def cross(ax: float, ay: float, az: float, bx: float, by: float, bz: float) -> t
 
 
 @jit
+def rot(w: np.ndarray, k: int, i: int, j: int) -> float:
+    """Entry (i, j) of the rotation of link frame k."""
+    return ld(w, W_R + 9 * k + 3 * i + j)
+
+
+@jit
+def origin(w: np.ndarray, k: int, i: int) -> float:
+    """Component i of the origin of link frame k, m."""
+    return ld(w, W_O + 3 * k + i)
+
+
+@jit
 def joint_trig(y: np.ndarray, n: int, w: np.ndarray) -> None:
     """cos and sin of the joint angles y[0..n-1], the only trigonometry of a state."""
     for j in range(n):
-        s, c = sincos(y[j])
-        w[W_CS + 2 * j] = c
-        w[W_CS + 2 * j + 1] = s
+        s, c = sincos(ld(y, j))
+        st(w, W_CS + 2 * j, c)
+        st(w, W_CS + 2 * j + 1, s)
 
 
 @jit
@@ -36,28 +52,35 @@ def _store_frame(w: np.ndarray, k: int, F: tuple) -> None:
     """Write frame ``F = (r00, r01, ..., r22, ox, oy, oz)`` into slot k of the workspace."""
     r = W_R + 9 * k
     o = W_O + 3 * k
-    w[r], w[r + 1], w[r + 2] = F[0], F[1], F[2]  # tuple indices stay constants
-    w[r + 3], w[r + 4], w[r + 5] = F[3], F[4], F[5]
-    w[r + 6], w[r + 7], w[r + 8] = F[6], F[7], F[8]
-    w[o], w[o + 1], w[o + 2] = F[9], F[10], F[11]
+    st(w, r, F[0])  # tuple indices stay constants
+    st(w, r + 1, F[1])
+    st(w, r + 2, F[2])
+    st(w, r + 3, F[3])
+    st(w, r + 4, F[4])
+    st(w, r + 5, F[5])
+    st(w, r + 6, F[6])
+    st(w, r + 7, F[7])
+    st(w, r + 8, F[8])
+    st(w, o, F[9])
+    st(w, o + 1, F[10])
+    st(w, o + 2, F[11])
 
 
 @jit
 def compose_dh(F: tuple, a: float, ca: float, sa: float, d: float, ct: float,
-               st: float) -> tuple:
+               st_: float) -> tuple:
     """Frame F (rotation row-major, then origin in m) right-multiplied by one D-H row.
 
     The row's transform, Eq. (1), has rotation columns (ct, st, 0), (-st ca, ct ca, sa),
     (st sa, -ct sa, ca) and translation (a ct, a st, d); ``a``, ``d`` in m, ``ca``, ``sa``
-    the cosine and sine of the twist, ``ct``, ``st`` those of the row's angle. The
-    product is written out column by column: with the
-    columns x, y, z of F's rotation, the new x is ``u = ct x + st y``, the new y is
-    ``ca v + sa z`` and the new z is ``ca z - sa v`` with ``v = ct y - st x``, and the
-    origin moves by ``a u + d z``.
+    the cosine and sine of the twist, ``ct``, ``st_`` those of the row's angle. The
+    product is written out column by column: with the columns x, y, z of F's rotation,
+    the new x is ``u = ct x + st y``, the new y is ``ca v + sa z`` and the new z is
+    ``ca z - sa v`` with ``v = ct y - st x``, and the origin moves by ``a u + d z``.
     """
     r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, oz = F
-    u0, u1, u2 = ct * r00 + st * r01, ct * r10 + st * r11, ct * r20 + st * r21
-    v0, v1, v2 = ct * r01 - st * r00, ct * r11 - st * r10, ct * r21 - st * r20
+    u0, u1, u2 = ct * r00 + st_ * r01, ct * r10 + st_ * r11, ct * r20 + st_ * r21
+    v0, v1, v2 = ct * r01 - st_ * r00, ct * r11 - st_ * r10, ct * r21 - st_ * r20
     return (u0, ca * v0 + sa * r02, ca * r02 - sa * v0,
             u1, ca * v1 + sa * r12, ca * r12 - sa * v1,
             u2, ca * v2 + sa * r22, ca * r22 - sa * v2,
@@ -65,30 +88,36 @@ def compose_dh(F: tuple, a: float, ca: float, sa: float, d: float, ct: float,
 
 
 @jit
-def link_frames(p: np.ndarray, w: np.ndarray) -> None:
+def link_frames(sys, p: np.ndarray, w: np.ndarray) -> None:
     """Fill the link frames for the joint angles whose cos, sin are in the workspace.
 
-    The running frame is kept in local scalars and written out once per link (frame k is
+    The running frame is kept in local values and written out once per link (frame k is
     final when the row of joint k + 1 starts the next one).
 
     Parameters
     ----------
+    sys : Choice
+        Its structure part gives the rows.
     p : numpy.ndarray
-        Packed parameters (see :mod:`exoarm.model.layout`).
+        Packed parameters (see :mod:`exoarm.layout`).
     w : numpy.ndarray
         Workspace; reads the joint cos/sin (:func:`joint_trig`), writes frames, Eq. (2).
     """
-    F = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
+    one, zero = zero_like(w) + 1.0, zero_like(w)
+    F = (one, zero, zero, zero, one, zero, zero, zero, one, zero, zero, zero)
     k = 0
-    for r in range(int(p[L.N_ROWS])):
-        b = L.DH + L.DH_STRIDE * r
-        ct, st = p[b + 7], p[b + 8]  # cos and sin of the row's offset
-        if p[b + 4] != 0.0:  # a joint row: frame k is complete, the next one starts
+    for r in range(n_rows(sys, p)):
+        b = DH + DH_STRIDE * r
+        ct, st_ = ld(p, b + Dh.COS_OFFSET), ld(p, b + Dh.SIN_OFFSET)
+        if row_is_joint(sys, p, r):  # a joint row: frame k is complete
             _store_frame(w, k, F)
-            cq, sq = w[W_CS + 2 * k], w[W_CS + 2 * k + 1]
-            ct, st = cq * ct - sq * st, sq * ct + cq * st
+            cq, sq = ld(w, W_CS + 2 * k), ld(w, W_CS + 2 * k + 1)
+            ct, st_ = cq * ct - sq * st_, sq * ct + cq * st_
             k += 1
-        F = compose_dh(F, p[b], p[b + 5], p[b + 6], p[b + 2], ct, st)
+        else:  # a fixed row's angle is its offset alone, the same in every lane's mode
+            ct, st_ = ct + zero, st_ + zero
+        F = compose_dh(F, ld(p, b + Dh.A), ld(p, b + Dh.COS_ALPHA), ld(p, b + Dh.SIN_ALPHA),
+                       ld(p, b + Dh.D), ct, st_)
     _store_frame(w, k, F)
 
 

@@ -2,13 +2,13 @@
 
 The per-joint constants ``s = mu U_max k_t / R_a`` (stall torque), ``mu k_t / R_a``
 (torque per volt) and ``k_e mu`` (back-EMF per joint speed) are computed once per model
-(:func:`exoarm.model.pack.pack`) rather than at every right-hand-side evaluation.
+(:func:`exoarm.physics.pack.pack`) rather than at every right-hand-side evaluation.
 """
 
 from __future__ import annotations
 
 from exoarm._jit import jit
-from exoarm.physics.human import saturation
+from exoarm.physics.saturation import saturation
 
 
 @jit

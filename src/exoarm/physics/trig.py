@@ -5,9 +5,8 @@ sine of the disturbance's phase. Called through the C library, those were ~18 % 
 instructions of a simulation: a call per value, ~90 instructions each, and every live
 floating-point register saved around each call. Here they are short polynomials that
 LLVM inlines, evaluated by Estrin's scheme so that their dependency chains stay short:
-the right-hand side waits on them first. Single-thread batch of 60 paper runs: 0.58 s
-with the C library, 0.55 s with these. Written with selects instead of branches
-(:func:`sincos_select`) the same code also runs on 4-lane vectors.
+the right-hand side waits on them first. The quadrant is chosen with selects instead of
+branches, so that the same code runs on 4-lane vectors (:mod:`exoarm._simd`).
 
 Method (Cody & Waite range reduction, then polynomials): ``x = k pi/2 + r`` with
 ``k = round(2 x / pi)`` and ``|r| <= pi/4``; ``r`` is computed as
@@ -25,8 +24,11 @@ import math
 import struct
 from fractions import Fraction
 
-from exoarm._jit import jit
-from exoarm._simd import select
+from numba.core import types
+from numba.extending import overload
+
+from exoarm._jit import INLINE, jit
+from exoarm._simd import any_lane, insert, lane, lanes, mask_not, select
 
 # pi to 75 digits (a mathematical constant, not a model parameter)
 _PI = Fraction("3.14159265358979323846264338327950288419716939937510582097494459230781640629")
@@ -75,37 +77,9 @@ def _cos_poly(z: float) -> float:
 
 
 @jit
-def _reduce(x: float) -> tuple:
-    """(r, q): x = k pi/2 + r with |r| <= pi/4 (to rounding) and q = k mod 4."""
-    k = math.floor(x * TWO_OVER_PI + 0.5)
-    r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3
-    return r, int(k) & 3
-
-
-@jit
-def sincos(x: float) -> tuple:
-    """(sin x, cos x) of an angle x in rad."""
-    if not abs(x) < LIMIT:
-        return math.sin(x), math.cos(x)
-    r, q = _reduce(x)
-    z = r * r
-    s, c = _sin_poly(r, z), _cos_poly(z)
-    if q == 0:
-        return s, c
-    if q == 1:
-        return c, -s
-    if q == 2:
-        return -s, -c
-    return -c, s
-
-
-@jit
-def sincos_select(x: float) -> tuple:
-    """:func:`sincos` for ``|x| < LIMIT`` with the quadrant chosen by selects, not
-    branches, so that it also compiles for 4-lane vectors (:mod:`exoarm._simd`); callers
-    handle larger ``|x|`` themselves. Equal to
-    :func:`sincos` bit for bit there; the scalar path keeps its branches, which were
-    faster there (0.62 s against 0.64 s for 40 paper runs at 1e-8)."""
+def _sincos_reduced(x: float) -> tuple:
+    """(sin x, cos x) for ``|x| < LIMIT``, the quadrant chosen by selects, not branches,
+    so that the same code compiles for a float and for a 4-lane vector."""
     k = math.floor(x * TWO_OVER_PI + 0.5)
     r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3
     q = k - 4.0 * math.floor(0.25 * k)  # k mod 4, exact for |k| < 2^52
@@ -118,22 +92,49 @@ def sincos_select(x: float) -> tuple:
 
 
 @jit
-def sin_select(x: float) -> float:
-    """:func:`sin` for ``|x| < LIMIT`` by selects (see :func:`sincos_select`)."""
-    return sincos_select(x)[0]
+def _sincos_branches(x: float) -> tuple:
+    """:func:`_sincos_reduced` for a float, the quadrant chosen by branches: the same
+    bits, and faster where the quadrant rarely changes (a trajectory's angles)."""
+    k = math.floor(x * TWO_OVER_PI + 0.5)
+    r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3
+    q = int(k) & 3
+    z = r * r
+    s, c = _sin_poly(r, z), _cos_poly(z)
+    if q == 0:
+        return s, c
+    if q == 1:
+        return c, -s
+    if q == 2:
+        return -s, -c
+    return -c, s
+
+
+def _quadrants(x):
+    """(sin x, cos x) for |x| < LIMIT: by branches for a float, by selects for a vector."""
+    return _sincos_reduced(x)
+
+
+@overload(_quadrants, jit_options=INLINE)
+def _ov_quadrants(x):
+    if isinstance(x, types.Float):
+        return lambda x: _sincos_branches(x)
+    return lambda x: _sincos_reduced(x)
+
+
+@jit
+def sincos(x: float) -> tuple:
+    """(sin x, cos x) of an angle x in rad, a float or each lane of a vector; beyond
+    the reduction's range (``|x| >= 2^19``, inf, nan) the C library's."""
+    s, c = _quadrants(x)
+    if any_lane(mask_not(abs(x) < LIMIT)):
+        for i in range(lanes(x)):
+            xi = lane(x, i)
+            if not abs(xi) < LIMIT:
+                s, c = insert(s, i, math.sin(xi)), insert(c, i, math.cos(xi))
+    return s, c
 
 
 @jit
 def sin(x: float) -> float:
-    """sin x of an angle x in rad."""
-    if not abs(x) < LIMIT:
-        return math.sin(x)
-    r, q = _reduce(x)
-    z = r * r
-    if q == 0:
-        return _sin_poly(r, z)
-    if q == 1:
-        return _cos_poly(z)
-    if q == 2:
-        return -_sin_poly(r, z)
-    return -_cos_poly(z)
+    """sin x of an angle x in rad (a float or a vector)."""
+    return sincos(x)[0]

@@ -1,84 +1,394 @@
-"""One trajectory, and a parallel batch of them, over packed parameter vectors.
+"""Integrating rows of packed parameter vectors, one run per lane, 1 or 4 lanes per thread.
 
-:func:`integrate` samples t = 0, then runs the chosen integrator over stage 1
-``[0, t_switch]`` (if any) and stage 2 ``[t_switch, T]`` (if any), restarting the step-size
-control at the switch, where the motor law changes discontinuously.
+:func:`run_rows` is the one integration loop. Each of its lanes runs one row of the
+batch with its own time, step size and stage; every step attempt evaluates the
+right-hand side of all lanes at once (:func:`~exoarm.simulation.rk.attempt`), and what
+differs per lane (accepting or rejecting, the step-size law, the output samples, the
+stage switch, failures) is decided per lane with scalar code. A lane whose row has ended
+takes the next row not yet taken by any thread (``counter``), so lanes stay busy until
+the batch runs dry; a lane with no row left steps a copy of a busy lane, and is ignored.
+With one lane this is an ordinary integration loop: a single run, or a batch with as
+many threads as rows.
+
+Each row is integrated over stage 1 ``[t_start, t_switch]`` (if any) and stage 2
+``[t_switch, t_final]`` (if any), the step-size control restarted at the switch, where
+the motor law changes discontinuously.
+
+The run's arithmetic is the same in every mode, so a row's metrics and counters are
+bit for bit the same alone, in a batch, in any lane.
 """
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
+from numba.extending import overload
 
-from exoarm._jit import jit_alloc, jit_call
+from exoarm._jit import jit, jit_alloc, jit_call
 from exoarm._llvm import take_next
-from exoarm.model import layout as L
-from exoarm.physics import system
-from exoarm.physics.workspace import new_workspace_jit
-from exoarm.simulation import sampling as S
-from exoarm.simulation.dopri5 import dopri5
-from exoarm.simulation.rk4 import rk4
+from exoarm._simd import WIDTH, lanes, lget, lset, slots, splat
+from exoarm.layout import (
+    ATOL,
+    BLOWUP,
+    CNT_NACCEPT,
+    CNT_NEXT,
+    CNT_NFEV,
+    CNT_NREJECT,
+    MAX_STAGES,
+    MAX_STATE,
+    MAX_STEPS,
+    NOT_POSITIVE_DEFINITE,
+    OK,
+    RTOL,
+    SIZE,
+    STEP_CONTROL,
+    STEP_TOO_SMALL,
+    SUBSTEPS,
+    T_FINAL,
+    T_START,
+    T_SWITCH,
+    TOO_MANY_STEPS,
+    W_SIZE,
+    Y0,
+)
+from exoarm.physics.structure import n_state
+from exoarm.simulation import step_control as SC
+from exoarm.simulation.rk import NV, V_H, V_OK, V_STAGE2, V_T0, V_TNEW, attempt, lane_error
+from exoarm.simulation.sampling import NG, emit, emit_start, grid_size, grid_time
+from exoarm.simulation.systems import rhs, start_check
+from exoarm.simulation.tableau import method_arrays
+
+# per-lane numbers (columns of the ``LS`` array)
+ROW, T, T1, ABSH, HMAX, DONE, NOFAILED, RETRY, STEPS, STAGE, SUB_LEFT, HFIX, TARGET = range(13)
+NLS = 13
+NK = MAX_STAGES + 1
 
 
-@jit_call
-def _segment(p: np.ndarray, w: np.ndarray, buf: np.ndarray, y: np.ndarray, t0: float,
-             t1: float, store: bool, Y_out: np.ndarray, acc: np.ndarray,
-             cnt: np.ndarray, info: np.ndarray, stage2: bool) -> int:
-    if p[L.METHOD] == 0.0:
-        return dopri5(p, w, buf, y, t0, t1, store, Y_out, acc, cnt, info, stage2)
-    return rk4(p, w, buf, y, t0, t1, store, Y_out, acc, cnt, info, stage2)
+def stage_slots(z, n, ny):
+    """Zeroed stage arrays for runs of z's type: (n, ny) or (n, ny, 4)."""
+    return np.zeros((n, ny))
+
+
+@overload(stage_slots, jit_options={"forceinline": True})
+def _ov_stage_slots(z, n, ny):
+    from exoarm._simd import F64x4
+
+    if isinstance(z, F64x4):
+        return lambda z, n, ny: np.zeros((n, ny, WIDTH))
+    return lambda z, n, ny: np.zeros((n, ny))
+
+
+@jit
+def _lane_bad(Y: np.ndarray, l: int, ny: int) -> int:
+    """Index of the first non-finite (or absurdly large, > 1e12) entry of lane l, else -1."""
+    for i in range(ny):
+        if not (abs(lget(Y, i, l)) < 1e12):
+            return i
+    return -1
+
+
+@jit
+def _start_segment(sys, p: np.ndarray, l: int, t0: float, t1: float, stage2: bool,
+                   LS: np.ndarray, Y: np.ndarray, K: np.ndarray, V: np.ndarray,
+                   w1: np.ndarray, y1: np.ndarray, k1: np.ndarray, cnt: np.ndarray,
+                   info: np.ndarray) -> int:
+    """Set-up of a segment [t0, t1] for lane l: f(t0, y0) and the first step."""
+    _, _, _, _, _, _, _, pw, _, _ = method_arrays(sys)
+    ny = y1.shape[0]
+    for i in range(ny):
+        y1[i] = lget(Y, i, l)
+    LS[l, T], LS[l, T1] = t0, t1
+    LS[l, HMAX] = 0.1 * abs(t1 - t0)
+    LS[l, STAGE] = 1.0 if stage2 else 0.0
+    lset(V, V_STAGE2, l, LS[l, STAGE])
+    if not rhs(sys, t0, y1, p, w1, k1, stage2):
+        info[0], info[1] = t0, -1.0
+        return NOT_POSITIVE_DEFINITE
+    cnt[CNT_NFEV] += 1
+    for i in range(ny):
+        lset(K[0], i, l, k1[i])
+    if p[STEP_CONTROL] == 0.0:
+        LS[l, ABSH] = SC.first_step(k1, y1, p[ATOL] / p[RTOL], p[RTOL], t0, t1, LS[l, HMAX], pw)
+    LS[l, DONE] = 0.0
+    LS[l, RETRY] = 0.0
+    LS[l, STEPS] = 0.0
+    LS[l, SUB_LEFT] = 0.0
+    return OK
+
+
+@jit
+def _start_row(sys, P: np.ndarray, b: int, l: int, PL: np.ndarray, LS: np.ndarray,
+               Y: np.ndarray, K: np.ndarray, V: np.ndarray, w1: np.ndarray, y1: np.ndarray,
+               k1: np.ndarray, SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray,
+               G: np.ndarray, BW: np.ndarray, kidx: np.ndarray, acc: np.ndarray,
+               cnt: np.ndarray, info: np.ndarray, store: bool, Yout: np.ndarray,
+               Q: np.ndarray) -> int:
+    """Load row b into lane l: parameters, the check before the start, initial state,
+    the first output sample, the set-up of the first segment."""
+    p = P[b]
+    for s in range(SIZE):
+        lset(PL, s, l, p[s])
+    ny = y1.shape[0]
+    bad = start_check(sys, p, w1, y1, Q)
+    if bad >= 0:
+        info[0], info[1] = -1.0, float(bad)
+        return NOT_POSITIVE_DEFINITE
+    for i in range(ny):
+        lset(Y, i, l, p[Y0 + i])
+    t0, t_sw, t_end = p[T_START], p[T_SWITCH], p[T_FINAL]
+    LS[l, ROW] = b
+    emit_start(sys, l, t0, Y, K, p, SW, SY, SDY, G, BW, kidx, t_sw <= t0, acc, store, Yout)
+    cnt[CNT_NFEV] += 1
+    cnt[CNT_NEXT] = 1
+    if t_sw > t0:
+        return _start_segment(sys, p, l, t0, t_sw, False, LS, Y, K, V, w1, y1, k1, cnt, info)
+    return _start_segment(sys, p, l, t_sw, t_end, True, LS, Y, K, V, w1, y1, k1, cnt, info)
+
+
+@jit
+def _refill(sys, P: np.ndarray, l: int, PL: np.ndarray, LS: np.ndarray, Y: np.ndarray,
+            K: np.ndarray, V: np.ndarray, w1: np.ndarray, y1: np.ndarray, k1: np.ndarray,
+            SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray, G: np.ndarray, BW: np.ndarray,
+            kidx: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
+            status: np.ndarray, store: bool, Yout: np.ndarray, Q: np.ndarray,
+            counter: np.ndarray) -> bool:
+    """Give lane l the next row not yet taken; False if none is left."""
+    LS[l, ROW] = -1.0
+    b = take_next(counter)
+    while b < P.shape[0]:
+        st = _start_row(sys, P, b, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, BW, kidx,
+                        acc[b], cnt[b], info[b], store, Yout[b if store else 0], Q)
+        if st == OK:
+            return True
+        status[b] = st
+        LS[l, ROW] = -1.0
+        b = take_next(counter)
+    return False
+
+
+@jit
+def _propose(p: np.ndarray, l: int, LS: np.ndarray, V: np.ndarray, cnt: np.ndarray) -> None:
+    """Lane l's next step (a retry keeps its h): V[V_H], V[V_TNEW], and LS[DONE]."""
+    t, t1 = LS[l, T], LS[l, T1]
+    if p[STEP_CONTROL] == 0.0:
+        _, absh, h, last = SC.next_step(t, t1, LS[l, ABSH], LS[l, HMAX])
+        LS[l, ABSH] = absh
+        LS[l, NOFAILED] = 1.0
+    else:
+        if LS[l, SUB_LEFT] == 0.0:  # a new output interval: its equal steps
+            N = grid_size(p)
+            k = cnt[CNT_NEXT]
+            tk = grid_time(p, k, N) if k <= N else t1
+            target = min(tk, t1)
+            nsub, hf = SC.fixed_steps(t, target, int(p[SUBSTEPS]), (p[T_FINAL] - p[T_START]) / N)
+            LS[l, SUB_LEFT], LS[l, HFIX], LS[l, TARGET] = nsub, hf, target
+        h = LS[l, HFIX]
+        last = LS[l, SUB_LEFT] == 1.0 and LS[l, TARGET] >= t1
+    LS[l, DONE] = 1.0 if last else 0.0
+    lset(V, V_H, l, h)
+    if p[STEP_CONTROL] != 0.0 and LS[l, SUB_LEFT] == 1.0:
+        lset(V, V_TNEW, l, LS[l, TARGET])
+    else:
+        lset(V, V_TNEW, l, t1 if last else t + h)
 
 
 @jit_alloc
-def integrate(p: np.ndarray, store: bool, Y_out: np.ndarray,
-              acc: np.ndarray, cnt: np.ndarray, info: np.ndarray) -> int:
-    """Simulate one parameter vector; returns a ``sampling`` status code.
+def run_rows(sys, z, zs, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
+             cnt: np.ndarray, info: np.ndarray, status: np.ndarray, counter: np.ndarray,
+             Q: np.ndarray) -> None:
+    """One thread's share of the rows of P, taken from ``counter``, in lanes(z) lanes;
+    output samples are evaluated lanes(zs) at a time.
 
     Parameters
     ----------
-    p : numpy.ndarray
-        Packed parameters.
-    store : bool
-        Write the state of every grid sample into Y_out.
-    Y_out : numpy.ndarray
-        (N + 1, state size) when ``store``; else unused.
-    acc, cnt, info : numpy.ndarray
-        Metric sums (``ACC_SIZE``), work counters (``CNT_SIZE``, int64) and failure
-        time / state index (2), all zeroed by the caller.
+    sys : Choice
+        The system and method.
+    z, zs : float or F64x4
+        Only their types matter: a float for one lane, a vector for 4.
+    P : numpy.ndarray
+        (rows, SIZE) packed parameters; all rows share one structure when lanes > 1.
+    store, Yout
+        With ``store``, the state at output sample k of row b goes to Yout[b, k].
+    acc, cnt, info, status : numpy.ndarray
+        Per row: metric sums, work counters, failure time and index, status code.
+    counter : numpy.ndarray
+        (1,) int64, the next row to take (shared by the threads of a batch).
+    Q : numpy.ndarray
+        Joint angles (rad) where M(q) must be positive definite before a run starts.
     """
-    w = new_workspace_jit()
-    y = system.initial_state(p)
-    buf = np.empty((10, y.shape[0]))
-    scratch = buf[9]
-    S.sample(0.0, y, p, w, scratch, 0, store, Y_out, acc)
-    cnt[S.CNT_NFEV] += 1
-    cnt[S.CNT_NEXT] = 1
-    if p[L.REFINE] > 0.0:
-        S.accumulate_refined(0.0, y, p, w, scratch, acc)
-    t_sw, T = p[L.T_SWITCH], p[L.T_FINAL]
-    if t_sw > 0.0:
-        status = _segment(p, w, buf, y, 0.0, t_sw, store, Y_out, acc, cnt, info, False)
-        if status != S.OK or t_sw >= T:
-            return status
-    return _segment(p, w, buf, y, t_sw, T, store, Y_out, acc, cnt, info, True)
+    nl = lanes(z)
+    ny = n_state(sys, P[0])
+    _loop(sys, P, store, Yout, acc, cnt, info, status, counter, Q,
+          slots(z, SIZE), slots(z, W_SIZE), slots(z, ny), slots(z, ny), slots(z, ny),
+          stage_slots(z, NK, ny), slots(z, NV), np.zeros((nl, NLS)), np.zeros(W_SIZE),
+          np.zeros(ny), np.zeros(ny), slots(zs, W_SIZE), slots(zs, ny), slots(zs, MAX_STATE),
+          slots(zs, NG), slots(zs, NK), np.zeros(lanes(zs), dtype=np.int64))
+
+
+@jit_call
+def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
+          cnt: np.ndarray, info: np.ndarray, status: np.ndarray, counter: np.ndarray,
+          Q: np.ndarray, PL: np.ndarray, Wk: np.ndarray, Y: np.ndarray, Ytmp: np.ndarray,
+          Ynew: np.ndarray, K: np.ndarray, V: np.ndarray, LS: np.ndarray, w1: np.ndarray,
+          y1: np.ndarray, k1: np.ndarray, SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray,
+          G: np.ndarray, BW: np.ndarray, kidx: np.ndarray) -> None:
+    """The integration loop of :func:`run_rows` over the arrays it allocated (compiled
+    without reference counting: views of these arrays cost nothing)."""
+    _, _, _, _, _, _, s, pw, floor, _ = method_arrays(sys)
+    nl = LS.shape[0]
+    ny = y1.shape[0]
+    busy = 0
+    for l in range(nl):
+        if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, BW, kidx, acc, cnt,
+                   info, status, store, Yout, Q, counter):
+            busy += 1
+    if busy == 0:
+        return
+    src = 0
+    while LS[src, ROW] < 0.0:
+        src += 1
+    for l in range(nl):  # a lane without a row steps a copy of a busy one, ignored
+        if LS[l, ROW] < 0.0:
+            for q in range(SIZE):
+                lset(PL, q, l, lget(PL, q, src))
+            for i in range(ny):
+                lset(Y, i, l, lget(Y, i, src))
+                lset(K[0], i, l, lget(K[0], i, src))
+            lset(V, V_STAGE2, l, lget(V, V_STAGE2, src))
+            LS[l, T] = LS[src, T]
+    while busy > 0:
+        for l in range(nl):
+            if LS[l, ROW] >= 0.0 and LS[l, RETRY] == 0.0:
+                _propose(P[int(LS[l, ROW])], l, LS, V, cnt[int(LS[l, ROW])])
+            elif LS[l, ROW] < 0.0:
+                lset(V, V_H, l, 0.0)
+                lset(V, V_TNEW, l, LS[l, T])
+            lset(V, V_T0, l, LS[l, T])
+        attempt(sys, Y, K, Ytmp, Ynew, PL, Wk, V, ny)
+        for l in range(nl):
+            if LS[l, ROW] < 0.0:
+                continue
+            b = int(LS[l, ROW])
+            p = P[b]
+            t, absh, h = LS[l, T], LS[l, ABSH], lget(V, V_H, l)
+            tnew = lget(V, V_TNEW, l)
+            done = LS[l, DONE] != 0.0
+            cnt[b, CNT_NFEV] += s
+            ended = -1
+            adaptive = p[STEP_CONTROL] == 0.0
+            ok = lget(V, V_OK, l) != 0.0
+            err = 0.0
+            if adaptive:
+                rtol = p[RTOL]
+                err = lane_error(sys, K, Y, Ynew, l, ny, p[ATOL] / rtol) * absh
+                if not math.isfinite(err):
+                    err = math.inf
+            if adaptive and (err > p[RTOL] or not ok):
+                cnt[b, CNT_NREJECT] += 1
+                hmin = 16.0 * np.spacing(t)
+                if absh <= hmin:
+                    bad = _lane_bad(Ynew, l, ny)
+                    info[b, 0], info[b, 1] = t, float(bad)
+                    ended = BLOWUP if bad >= 0 else STEP_TOO_SMALL
+                else:
+                    absh = SC.shrunk_step(absh, hmin, err, p[RTOL], LS[l, NOFAILED] != 0.0, pw,
+                                          floor)
+                    LS[l, NOFAILED] = 0.0
+                    LS[l, ABSH] = absh
+                    lset(V, V_H, l, absh)
+                    lset(V, V_TNEW, l, t + absh)
+                    LS[l, DONE] = 0.0
+                    LS[l, RETRY] = 1.0
+                    continue
+            elif not ok:  # fixed steps cannot retry
+                info[b, 0], info[b, 1] = tnew, -1.0
+                ended = NOT_POSITIVE_DEFINITE
+            else:
+                LS[l, RETRY] = 0.0
+                cnt[b, CNT_NACCEPT] += 1
+                LS[l, STEPS] += 1.0
+                bad = _lane_bad(Ynew, l, ny)
+                if bad >= 0:
+                    info[b, 0], info[b, 1] = tnew, float(bad)
+                    ended = BLOWUP
+                else:
+                    cnt[b, CNT_NEXT] = emit(sys, l, t, h, tnew, Y, K, Ynew, p, SW, SY, SDY,
+                                            G, BW, kidx, LS[l, STAGE] != 0.0, acc[b],
+                                            cnt[b, CNT_NEXT], store, Yout[b if store else 0])
+                    if adaptive:
+                        if LS[l, NOFAILED] != 0.0:
+                            LS[l, ABSH] = SC.grown_step(absh, err, p[RTOL], pw)
+                    else:
+                        LS[l, SUB_LEFT] -= 1.0
+                    LS[l, T] = tnew
+                    for i in range(ny):
+                        lset(Y, i, l, lget(Ynew, i, l))
+                        lset(K[0], i, l, lget(K[s], i, l))
+                    if LS[l, STEPS] >= p[MAX_STEPS] and not done:
+                        info[b, 0], info[b, 1] = tnew, -1.0
+                        ended = TOO_MANY_STEPS
+                    elif done:
+                        t_sw, t_end = p[T_SWITCH], p[T_FINAL]
+                        if LS[l, STAGE] == 0.0 and t_sw < t_end:  # stage 1 ended: stage 2
+                            ended = _start_segment(sys, p, l, t_sw, t_end, True, LS, Y, K, V,
+                                                   w1, y1, k1, cnt[b], info[b])
+                            if ended == OK:
+                                continue
+                        else:
+                            ended = OK
+            if ended < 0:
+                continue
+            status[b] = ended
+            busy -= 1
+            if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, BW, kidx, acc,
+                       cnt, info, status, store, Yout, Q, counter):
+                busy += 1
+
+
+@jit_alloc
+def run_single(sys, P, store, Yout, acc, cnt, info, status, counter, Q):
+    """:func:`run_rows` with one lane, output samples 4 at a time."""
+    run_rows(sys, 0.0, splat(0.0), P, store, Yout, acc, cnt, info, status, counter, Q)
+
+
+@jit_alloc
+def run_scalar(sys, P, store, Yout, acc, cnt, info, status, counter, Q):
+    """:func:`run_rows` with one lane and one output sample at a time (for components
+    that do not compile for vectors)."""
+    run_rows(sys, 0.0, 0.0, P, store, Yout, acc, cnt, info, status, counter, Q)
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
-def integrate_batch(P: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
-                    status: np.ndarray, threads: int) -> None:
-    """Simulate every row of P in parallel (metrics only, nothing stored).
-
-    Each of the ``threads`` threads (as set by ``numba.set_num_threads``) takes the next
-    row not yet taken, until none is left: runs differ in cost by 4x (10,800 to 45,900
-    evaluations over 200 random gains), so any fixed split of the rows leaves a core idle
-    at the end of a batch (a plain ``prange`` block split: for a fifth of a BCMO run).
-    """
-    dummy = np.zeros((1, 1))
+def batch_lanes(sys, P, acc, cnt, info, status, threads, Q):
+    """Every row of P, ``threads`` threads of 4 lanes each (nothing stored)."""
     B = P.shape[0]
-    T = max(1, min(threads, B))
+    n = max(1, min(threads, (B + WIDTH - 1) // WIDTH))
     counter = np.zeros(1, dtype=np.int64)
-    for _ in numba.prange(T):
-        b = take_next(counter)
-        while b < B:
-            status[b] = integrate(P[b], False, dummy, acc[b], cnt[b], info[b])
-            b = take_next(counter)
+    dummy = np.zeros((1, 1, 1))
+    for _ in numba.prange(n):
+        run_rows(sys, splat(0.0), splat(0.0), P, False, dummy, acc, cnt, info, status,
+                 counter, Q)
+
+
+@numba.njit(cache=True, parallel=True, error_model="numpy")
+def batch_single(sys, P, acc, cnt, info, status, threads, Q):
+    """Every row of P, ``threads`` threads of one lane each (nothing stored)."""
+    B = P.shape[0]
+    n = max(1, min(threads, B))
+    counter = np.zeros(1, dtype=np.int64)
+    dummy = np.zeros((1, 1, 1))
+    for _ in numba.prange(n):
+        run_single(sys, P, False, dummy, acc, cnt, info, status, counter, Q)
+
+
+@numba.njit(cache=True, parallel=True, error_model="numpy")
+def batch_scalar(sys, P, acc, cnt, info, status, threads, Q):
+    """As :func:`batch_single`, one output sample at a time."""
+    B = P.shape[0]
+    n = max(1, min(threads, B))
+    counter = np.zeros(1, dtype=np.int64)
+    dummy = np.zeros((1, 1, 1))
+    for _ in numba.prange(n):
+        run_scalar(sys, P, False, dummy, acc, cnt, info, status, counter, Q)

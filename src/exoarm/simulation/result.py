@@ -33,7 +33,9 @@ class SolverStats:
     message : str
         Human-readable outcome.
     wall_time : float
-        Seconds spent in the compiled integrator.
+        Seconds spent in the compiled integrator (compilation not included).
+    compile_time : float
+        Seconds spent compiling or loading the kernels before the run.
     """
 
     method: str
@@ -43,6 +45,7 @@ class SolverStats:
     status: int
     message: str
     wall_time: float
+    compile_time: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -94,15 +97,10 @@ class SimulationResult:
     U_s = property(lambda self: self._signal("U_s"), doc="Motor voltages (Eq. 13), V.")
     u_M = property(lambda self: self._signal("u_M"), doc="Motor torques (Eq. 14, 16), N m.")
 
-    @property
-    def theta_ds(self) -> np.ndarray:
-        """Desired joint angles, rad (constant over the run)."""
-        return np.array(self.model.scenario.theta_ds)
-
-    @property
-    def omega_ds(self) -> np.ndarray:
-        """Desired joint speeds, rad/s."""
-        return np.array(self.model.scenario.omega_ds)
+    theta_ds = property(lambda self: self._signal("theta_ds"),
+                        doc="The wearer's intended joint angles, rad.")
+    omega_ds = property(lambda self: self._signal("omega_ds"),
+                        doc="The wearer's intended joint speeds, rad/s.")
 
     def summary(self) -> dict[str, Any]:
         """Metrics and solver counters as a JSON-ready dict."""
@@ -112,7 +110,8 @@ class SimulationResult:
                            "atol": self.model.solver.atol, "nfev": self.stats.nfev,
                            "naccept": self.stats.naccept, "nreject": self.stats.nreject,
                            "status": self.stats.status, "message": self.stats.message},
-                "wall_time_s": self.stats.wall_time}
+                "wall_time_s": self.stats.wall_time,
+                "compile_time_s": self.stats.compile_time}
 
     def to_pandas(self) -> pd.DataFrame:
         """All sampled signals as a DataFrame indexed by time ``t`` (s).
@@ -145,27 +144,34 @@ class SimulationResult:
 
 
 def _grid_signals(result: SimulationResult) -> dict[str, np.ndarray]:
-    from exoarm.model.pack import pack
-    from exoarm.physics.workspace import new_workspace
-    from exoarm.simulation.sampling import grid_outputs, output_width
+    from exoarm.physics.pack import pack
+    from exoarm.simulation.choice import loop_choice
+    from exoarm.simulation.compiled import prepare
+    from exoarm.simulation.signals import (
+        CUFF_SIGNALS,
+        JOINT_SIGNALS,
+        N_CUFF_SIGNALS,
+        N_JOINT_SIGNALS,
+        signals_4,
+    )
 
     p = pack(result.model)
     N = result.t.shape[0]
     n, nc = result.model.n_joints, len(result.model.cuffs)
-    O = np.full((N, int(output_width(p))), np.nan)
-    ok = np.all(np.isfinite(result.states), axis=1)
-    rows = np.flatnonzero(ok)
-    O_ok = np.empty((rows.size, O.shape[1]))
-    grid_outputs(p, np.ascontiguousarray(result.t[rows]),
-                 np.ascontiguousarray(result.states[rows]), new_workspace(),
-                 np.empty(result.states.shape[1]), O_ok)
+    width = N_CUFF_SIGNALS * nc + N_JOINT_SIGNALS * n
+    O = np.full((N, width), np.nan)
+    rows = np.flatnonzero(np.all(np.isfinite(result.states), axis=1))
+    O_ok = np.empty((rows.size, width))
+    if rows.size:
+        args = (loop_choice(result.model), p, np.ascontiguousarray(result.t[rows]),
+                np.ascontiguousarray(result.states[rows]), O_ok)
+        prepare(signals_4, args, "output signals")
+        signals_4(*args)
     O[rows] = O_ok
-    cuff = O[:, :4 * nc].reshape(N, nc, 4)
-    jnt = O[:, 4 * nc:].reshape(N, n, 5)
-    names_c = ("F_H", "F_ds", "F_ms", "e_F")
-    names_j = ("u_H", "u_E", "u_C", "U_s", "u_M")
-    out = {k: cuff[:, :, i] for i, k in enumerate(names_c)}
-    out.update({k: jnt[:, :, i] for i, k in enumerate(names_j)})
+    cuff = O[:, :N_CUFF_SIGNALS * nc].reshape(N, nc, N_CUFF_SIGNALS)
+    jnt = O[:, N_CUFF_SIGNALS * nc:].reshape(N, n, N_JOINT_SIGNALS)
+    out = {k: cuff[:, :, i] for i, k in enumerate(CUFF_SIGNALS)}
+    out.update({k: jnt[:, :, i] for i, k in enumerate(JOINT_SIGNALS)})
     return out
 
 

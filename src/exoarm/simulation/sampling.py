@@ -1,12 +1,13 @@
-"""What an integrator does at each output time: accumulate metrics, store the state.
+"""The output grid: where a step's outputs are sampled, and how, up to 4 at a time.
 
-Both integrators call :func:`sample` at every grid time ``k dt`` (and
-:func:`accumulate_refined` at ode45's own output points, when asked), so the metrics of
-a batch run are computed in the loop without storing trajectories; the other signals
-of a stored run are computed afterwards, on demand, by :func:`grid_outputs`.
-
-The accumulator ``acc`` holds sums over samples; :mod:`exoarm.metrics` turns them into
-RMS values. Its layout is fixed by the offsets below.
+After every accepted step the driver hands its grid times in ``(t, t_new]`` (and, with
+``solver.refine``, ode45's own output points) to :func:`emit`, which evaluates the
+system's outputs at up to 4 of them at once: the states by the method's dense output
+(:func:`~exoarm.simulation.rk.dense_weight`), or the step's own end state where the time
+is the step's end; the outputs by the system with the parameters of the one run and the
+workspace's lanes as the 4 instants. The metrics are summed sample by sample in time
+order (:func:`exoarm.simulation.systems.record`), so the numbers do not depend on how the
+samples were grouped, and the states are stored only for a run that keeps them.
 """
 
 from __future__ import annotations
@@ -14,94 +15,117 @@ from __future__ import annotations
 import numpy as np
 
 from exoarm._jit import jit, jit_call
-from exoarm.model import layout as L
-from exoarm.model.schema import MAX_CUFFS, MAX_JOINTS
-from exoarm.physics import system
-from exoarm.physics.workspace import CUFF_EF, W_CUFF, W_JNT
+from exoarm._simd import lanes, ld, lget, lset, select, st
+from exoarm.layout import DT, REFINE, T_FINAL, T_START
+from exoarm.simulation.rk import dense_sum, dense_weights
+from exoarm.simulation.systems import observe, record
+from exoarm.simulation.tableau import method_arrays
 
-ACC_SUM_EF2 = 0                                  # sum of e_F^2 per cuff, N^2
-ACC_COUNT = ACC_SUM_EF2 + MAX_CUFFS              # number of grid samples
-ACC_PEAK_ERR = ACC_COUNT + 1                     # max |theta_ds - theta| per joint, rad
-ACC_FINAL_ERR = ACC_PEAK_ERR + MAX_JOINTS        # theta_ds - theta at the last sample, rad
-ACC_SUM_TH2 = ACC_FINAL_ERR + MAX_JOINTS         # sum of (theta_ds - theta)^2, rad^2
-ACC_REF_SUM_EF2 = ACC_SUM_TH2 + MAX_JOINTS       # e_F^2 sums at ode45's refined points
-ACC_REF_COUNT = ACC_REF_SUM_EF2 + MAX_CUFFS
-ACC_SIZE = ACC_REF_COUNT + 1
-
-# counters (int64): function evaluations, accepted steps, rejected steps, next grid index
-CNT_NFEV, CNT_NACCEPT, CNT_NREJECT, CNT_NEXT = 0, 1, 2, 3
-CNT_SIZE = 4
-
-# status codes of an integration
-OK, BLOWUP, STEP_TOO_SMALL, TOO_MANY_STEPS, NOT_POSITIVE_DEFINITE = 0, 1, 2, 3, 4
+# rows of the group array: time (s), theta of the dense output, 1.0 at the step's end
+G_TIME, G_THETA, G_END = 0, 1, 2
+NG = 3
 
 
 @jit
-def output_width(p: np.ndarray) -> int:
-    """Columns of the stored outputs: 4 per cuff (F_H, F_ds, F_ms, e_F), 5 per joint."""
-    return 4 * int(p[L.N_CUFFS]) + 5 * int(p[L.N_JOINTS])
+def grid_size(p: np.ndarray) -> int:
+    """N, the number of output intervals of [t_start, t_final]."""
+    return int(round((p[T_FINAL] - p[T_START]) / p[DT]))
 
 
 @jit
-def _accumulate(p: np.ndarray, w: np.ndarray, acc: np.ndarray, base: int,
-                count: int) -> None:
-    for c in range(int(p[L.N_CUFFS])):
-        acc[base + c] += w[W_CUFF + 4 * c + CUFF_EF] ** 2
-    acc[count] += 1.0
+def grid_time(p: np.ndarray, k: int, N: int) -> float:
+    """Time of output sample k of N, s."""
+    t0 = p[T_START]
+    return t0 + (p[T_FINAL] - t0) * k / N
 
 
 @jit_call
-def sample(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, scratch: np.ndarray, k: int,
-           store: bool, Y_out: np.ndarray, acc: np.ndarray) -> None:
-    """At grid sample k (time t, state y): add the cuff forces and joint errors to the
-    metric sums, and store the state if asked. The other signals are computed from the
-    stored states only when a user asks for them (:func:`grid_outputs`)."""
-    system.outputs(t, y, p, w, scratch, system.FORCES, t >= p[L.T_SWITCH])
-    n = int(p[L.N_JOINTS])
-    _accumulate(p, w, acc, ACC_SUM_EF2, ACC_COUNT)
-    for j in range(n):
-        e = p[L.THETA_DS + j] - y[j]
-        acc[ACC_FINAL_ERR + j] = e
-        acc[ACC_SUM_TH2 + j] += e * e
-        if abs(e) > acc[ACC_PEAK_ERR + j]:
-            acc[ACC_PEAK_ERR + j] = abs(e)
-    if store:
-        for i in range(y.shape[0]):
-            Y_out[k, i] = y[i]
-
-
-@jit_call
-def grid_outputs(p: np.ndarray, t: np.ndarray, Y: np.ndarray, w: np.ndarray,
-                 scratch: np.ndarray, O_out: np.ndarray) -> None:
-    """Every output signal at the stored states: O_out[k] holds, per cuff, F_H, F_ds,
-    F_ms, e_F (N), then per joint u_H, u_E, u_C (N m), U_s (V), u_M (N m)."""
-    n = int(p[L.N_JOINTS])
-    for k in range(t.shape[0]):
-        system.outputs(t[k], Y[k], p, w, scratch, system.OUTPUTS, t[k] >= p[L.T_SWITCH])
-        col = 0
-        for c in range(int(p[L.N_CUFFS])):
-            for m in range(4):
-                O_out[k, col] = w[W_CUFF + 4 * c + m]
-                col += 1
-        for j in range(n):
-            for m in range(5):
-                O_out[k, col] = w[W_JNT + 6 * j + m]
-                col += 1
-
-
-@jit_call
-def accumulate_refined(t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray,
-                       scratch: np.ndarray, acc: np.ndarray) -> None:
-    """Add e_F^2 at one of ode45's own output points (its ``Refine`` points)."""
-    system.outputs(t, y, p, w, scratch, system.FORCES, t >= p[L.T_SWITCH])
-    _accumulate(p, w, acc, ACC_REF_SUM_EF2, ACC_REF_COUNT)
+def _group(sys, G: np.ndarray, count: int, l: int, h: float, Y: np.ndarray, K: np.ndarray,
+           Ynew: np.ndarray, p: np.ndarray, SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray,
+           BW: np.ndarray, stage2: bool, acc: np.ndarray, refined: bool, store: bool,
+           Yout: np.ndarray, kidx: np.ndarray) -> None:
+    """Outputs of lane l's run at the ``count`` times in G, into the sums (and Yout)."""
+    dense = method_arrays(sys)[9]
+    width = lanes(ld(G, 0))
+    for m in range(count, width):  # fill unused lanes with the last time, ignored
+        for r in range(NG):
+            lset(G, r, m, lget(G, r, count - 1))
+    at_end = ld(G, G_END) != 0.0
+    ny = SY.shape[0]
+    if dense:
+        b = dense_weights(sys, ld(G, G_THETA))
+        for i in range(ny):
+            interpolated = lget(Y, i, l) + h * dense_sum(sys, b, K, i, l)
+            st(SY, i, select(at_end, lget(Ynew, i, l), interpolated))
+    else:  # without a continuous extension every output time is a step's end
+        for i in range(ny):
+            st(SY, i, lget(Ynew, i, l))
+    observe(sys, ld(G, G_TIME), SY, p, SW, SDY, stage2)
+    for m in range(count):
+        record(sys, SW, SY, p, acc, m, refined)
+        if store:
+            for i in range(ny):
+                Yout[kidx[m], i] = lget(SY, i, m)
 
 
 @jit
-def bad_state(y: np.ndarray) -> int:
-    """Index of the first non-finite (or absurdly large, > 1e12) entry of y, else -1."""
-    for i in range(y.shape[0]):
-        v = y[i]
-        if not (abs(v) < 1e12):
-            return i
-    return -1
+def emit(sys, l: int, t: float, h: float, tnew: float, Y: np.ndarray, K: np.ndarray,
+         Ynew: np.ndarray, p: np.ndarray, SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray,
+         G: np.ndarray, BW: np.ndarray, kidx: np.ndarray, stage2: bool, acc: np.ndarray,
+         cnt_next: int, store: bool, Yout: np.ndarray) -> int:
+    """Sample lane l's step from t to tnew (s), step h: the grid times from index
+    ``cnt_next`` up to tnew, then ``solver.refine`` points of the step. Returns the
+    next grid index."""
+    width = lanes(ld(G, 0))
+    N = grid_size(p)
+    tol = 1e-12 * max(1.0, abs(tnew))
+    k = cnt_next
+    m = 0
+    while k <= N:
+        tk = grid_time(p, k, N)
+        if tk > tnew + tol:
+            break
+        lset(G, G_TIME, m, tk)
+        lset(G, G_THETA, m, (tk - t) / h)
+        lset(G, G_END, m, 1.0 if abs(tk - tnew) <= tol else 0.0)
+        kidx[m] = k
+        m += 1
+        k += 1
+        if m == width:
+            _group(sys, G, m, l, h, Y, K, Ynew, p, SW, SY, SDY, BW, stage2, acc, False,
+                   store, Yout, kidx)
+            m = 0
+    if m > 0:
+        _group(sys, G, m, l, h, Y, K, Ynew, p, SW, SY, SDY, BW, stage2, acc, False, store,
+               Yout, kidx)
+    refine = int(p[REFINE])
+    if refine > 0:
+        m = 0
+        for r in range(1, refine + 1):
+            last = r == refine
+            lset(G, G_TIME, m, tnew if last else t + h * r / refine)
+            lset(G, G_THETA, m, r / refine)
+            lset(G, G_END, m, 1.0 if last else 0.0)
+            m += 1
+            if m == width or last:
+                _group(sys, G, m, l, h, Y, K, Ynew, p, SW, SY, SDY, BW, stage2, acc, True,
+                       False, Yout, kidx)
+                m = 0
+    return k
+
+
+@jit
+def emit_start(sys, l: int, t0: float, Y: np.ndarray, K: np.ndarray, p: np.ndarray,
+               SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray, G: np.ndarray,
+               BW: np.ndarray, kidx: np.ndarray, stage2: bool, acc: np.ndarray, store: bool,
+               Yout: np.ndarray) -> None:
+    """The sample at the start time t0 of lane l's run (its state is Y's lane l)."""
+    lset(G, G_TIME, 0, t0)
+    lset(G, G_THETA, 0, 0.0)
+    lset(G, G_END, 0, 1.0)
+    kidx[0] = 0
+    _group(sys, G, 1, l, 0.0, Y, K, Y, p, SW, SY, SDY, BW, stage2, acc, False, store, Yout,
+           kidx)
+    if int(p[REFINE]) > 0:
+        _group(sys, G, 1, l, 0.0, Y, K, Y, p, SW, SY, SDY, BW, stage2, acc, True, False, Yout,
+               kidx)

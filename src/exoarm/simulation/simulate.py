@@ -10,36 +10,34 @@ from typing import Any
 import numba
 import numpy as np
 
-from exoarm.errors import SimulationError
-from exoarm.metrics import Metrics, metrics_from_sums
-from exoarm.model import layout as L
-from exoarm.model.pack import pack, pack_batch
+from exoarm import layout as L
+from exoarm.errors import ModelError, SimulationError
+from exoarm.metrics import Metrics, failed_metrics, metrics_from_sums
 from exoarm.model.params import Model
-from exoarm.physics.system import state_size
-from exoarm.simulation import sampling as S
-from exoarm.simulation.driver import integrate, integrate_batch
-from exoarm.simulation.lanes import integrate_batch_lanes
-from exoarm.simulation.lanes import supports as lanes_support
+from exoarm.physics.dispatch import Choice
+from exoarm.physics.pack import pack, pack_batch
+from exoarm.simulation import driver
+from exoarm.simulation.choice import inertia_angles, loop_choice, loop_choice_names
+from exoarm.simulation.compiled import prepare
 from exoarm.simulation.result import BatchResult, SimulationResult, SolverStats
 
-_STATUS_TEXT = {
-    S.OK: "reached the final time",
-    S.BLOWUP: "state became non-finite (blow-up)",
-    S.STEP_TOO_SMALL: "step size fell below the minimum",
-    S.TOO_MANY_STEPS: "exceeded solver.max_steps",
-    S.NOT_POSITIVE_DEFINITE: "inertia matrix not positive definite",
-}
 
-
-def _message(n: int, status: int, info: np.ndarray) -> str:
-    if status == S.OK:
-        return _STATUS_TEXT[S.OK]
+def _message(model: Model, status: int, info: np.ndarray) -> str:
+    if status == L.OK:
+        return L.STATUS_TEXT[L.OK]
+    n = model.n_joints
+    if status == L.NOT_POSITIVE_DEFINITE and info[0] < 0.0:
+        r = int(info[1])
+        q = np.array(model.scenario.theta0) if r == 0 else inertia_angles(n)[r - 1]
+        return (f"arm: the inertia matrix M(q) is not positive definite at q = "
+                f"{np.array2string(q, precision=3)} rad (add link or motor inertia, or "
+                "masses that move with every joint)")
     where = ""
     idx = int(info[1])
     if idx >= 0:
         kind = ("angle", "speed", "armature current")[idx // n]
         where = f", joint {idx % n + 1} {kind}"
-    return f"simulation stopped at t = {info[0]:.6g} s: {_STATUS_TEXT[status]}{where}"
+    return f"simulation stopped at t = {info[0]:.6g} s: {L.STATUS_TEXT[status]}{where}"
 
 
 def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
@@ -63,38 +61,41 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
 
     Raises
     ------
+    ModelError
+        M(q) is not positive definite (checked before the first step).
     SimulationError
         The state blew up (naming the time and joint) or the step size collapsed.
     """
     if overrides:
         model = model.with_overrides(overrides)
-    p = pack(model)
+    P = pack(model)[None, :]
     N = int(round(model.scenario.T / model.solver.dt))
-    ny = int(state_size(p))
-    Y = np.full((N + 1, ny), np.nan)
-    acc = np.zeros(S.ACC_SIZE)
-    cnt = np.zeros(S.CNT_SIZE, dtype=np.int64)
-    info = np.zeros(2)
+    ny = int(P[0, L.N_STATE])
+    Y = np.full((1, N + 1, ny), np.nan)
+    acc = np.zeros((1, L.ACC_SIZE))
+    cnt = np.zeros((1, L.CNT_SIZE), dtype=np.int64)
+    info = np.zeros((1, 2))
+    status = np.full(1, -1, dtype=np.int64)
+    args = (loop_choice(model, P[0]), P, True, Y, acc, cnt, info, status,
+            np.zeros(1, dtype=np.int64), inertia_angles(model.n_joints))
+    compile_time = prepare(driver.run_single, args, "single run")
     t0 = time.perf_counter()
-    status = int(integrate(p, True, Y, acc, cnt, info))
+    driver.run_single(*args)
     wall = time.perf_counter() - t0
-    message = _message(model.n_joints, status, info)
-    if status != S.OK and check:
+    st = int(status[0])
+    message = _message(model, st, info[0])
+    if st == L.NOT_POSITIVE_DEFINITE and info[0, 0] < 0.0:
+        raise ModelError(f"{model.name}: {message}")
+    if st != L.OK and check:
         raise SimulationError(f"{model.name}: {message}")
     n, nc = model.n_joints, len(model.cuffs)
-    metrics = (metrics_from_sums(acc, n, nc) if status == S.OK else _failed_metrics(n, nc))
+    metrics = metrics_from_sums(acc[0], n, nc) if st == L.OK else failed_metrics(n, nc)
     return SimulationResult(
-        model=model, t=np.linspace(0.0, model.scenario.T, N + 1), states=Y, metrics=metrics,
-        stats=SolverStats(method=model.solver.method, nfev=int(cnt[S.CNT_NFEV]),
-                          naccept=int(cnt[S.CNT_NACCEPT]), nreject=int(cnt[S.CNT_NREJECT]),
-                          status=status, message=message, wall_time=wall))
-
-
-def _failed_metrics(n: int, nc: int) -> Metrics:
-    inf = float("inf")
-    return Metrics(rms_eF=(inf,) * nc, rms_eF_all=inf, rms_theta_error=(inf,) * n,
-                   final_error=(inf,) * n, peak_error=(inf,) * n, n_samples=0,
-                   rms_eF_steps=None, n_step_samples=0)
+        model=model, t=np.linspace(0.0, model.scenario.T, N + 1), states=Y[0], metrics=metrics,
+        stats=SolverStats(method=model.solver.method, nfev=int(cnt[0, L.CNT_NFEV]),
+                          naccept=int(cnt[0, L.CNT_NACCEPT]),
+                          nreject=int(cnt[0, L.CNT_NREJECT]), status=st, message=message,
+                          wall_time=wall, compile_time=compile_time))
 
 
 def _as_rows(overrides: Sequence[Mapping[str, Any]] | Mapping[str, Sequence[Any]]
@@ -117,10 +118,10 @@ def simulate_batch(model: Model,
                    workers: int | None = None, lanes: bool = True) -> BatchResult:
     """Simulate many variants of a model in parallel over the CPU cores.
 
-    With more runs than threads, runs of one structure (same arm, cuffs and dynamics
-    variant; dopri5 without ode45 ``Refine`` points; no armature inductance) go four at
-    a time through SIMD lanes (:mod:`exoarm.simulation.lanes`); other batches run one
-    at a time per thread. Either way each run's numbers are bit for bit those of
+    Rows are grouped by the loop they need (component types and structure: joints, D-H
+    rows, cuffs and masses on their links), one compiled loop each. A group with more
+    runs than threads goes four runs at a time through SIMD lanes, others one run at a
+    time per thread. Either way each run's numbers are bit for bit those of
     :func:`simulate`.
 
     Parameters
@@ -150,22 +151,33 @@ def simulate_batch(model: Model,
         raise ValueError("simulate_batch: every run must have the same joints and cuffs")
     n, nc = shapes.pop()
     B = len(rows)
-    acc = np.zeros((B, S.ACC_SIZE))
-    cnt = np.zeros((B, S.CNT_SIZE), dtype=np.int64)
+    acc = np.zeros((B, L.ACC_SIZE))
+    cnt = np.zeros((B, L.CNT_SIZE), dtype=np.int64)
     info = np.zeros((B, 2))
-    status = np.zeros(B, dtype=np.int64)
+    status = np.full(B, -1, dtype=np.int64)
     threads = max(1, min(workers or os.cpu_count() or 1, numba.config.NUMBA_NUM_THREADS))
-    previous = numba.get_num_threads()
-    numba.set_num_threads(threads)
-    use_lanes = lanes and B > threads and lanes_support(P)
-    kernel = integrate_batch_lanes if use_lanes else integrate_batch
-    try:
-        t0 = time.perf_counter()
-        kernel(P, acc, cnt, info, status, threads)
-        wall = time.perf_counter() - t0
-    finally:
-        numba.set_num_threads(previous)
-    mets = [metrics_from_sums(acc[b], n, nc) if status[b] == S.OK else _failed_metrics(n, nc)
+    groups = _groups(model, rows, P)
+    Q = inertia_angles(n)
+    wall = 0.0
+    for sys, idx in groups:
+        Pg = np.ascontiguousarray(P[idx])
+        out = (np.zeros((len(idx), L.ACC_SIZE)), np.zeros((len(idx), L.CNT_SIZE), np.int64),
+               np.zeros((len(idx), 2)), np.full(len(idx), -1, dtype=np.int64))
+        use_lanes = lanes and len(idx) > threads
+        kernel = driver.batch_lanes if use_lanes else driver.batch_single
+        args = (sys, Pg, *out, threads, Q)
+        prepare(kernel, args, "batch" if use_lanes else "single run")
+        previous = numba.get_num_threads()
+        numba.set_num_threads(threads)
+        try:
+            t0 = time.perf_counter()
+            kernel(*args)
+            wall += time.perf_counter() - t0
+        finally:
+            numba.set_num_threads(previous)
+        acc[idx], cnt[idx], info[idx], status[idx] = out
+    models = [model if not _changes_choice(row) else model.with_overrides(row) for row in rows]
+    mets = [metrics_from_sums(acc[b], n, nc) if status[b] == L.OK else failed_metrics(n, nc)
             for b in range(B)]
     return BatchResult(
         overrides=rows,
@@ -174,5 +186,28 @@ def simulate_batch(model: Model,
         rms_theta_error=np.array([m.rms_theta_error for m in mets]),
         final_error=np.array([m.final_error for m in mets]),
         peak_error=np.array([m.peak_error for m in mets]),
-        status=status, messages=[_message(n, int(status[b]), info[b]) for b in range(B)],
-        nfev=cnt[:, S.CNT_NFEV].copy(), wall_time=wall, metrics=mets)
+        status=status, messages=[_message(models[b], int(status[b]), info[b])
+                                 for b in range(B)],
+        nfev=cnt[:, L.CNT_NFEV].copy(), wall_time=wall, metrics=mets)
+
+
+def _changes_choice(row: Mapping[str, Any]) -> bool:
+    return any(path.endswith(".type") or path in ("dynamics.variant", "solver.method")
+               for path in row)
+
+
+def _groups(model: Model, rows: list[dict[str, Any]],
+            P: np.ndarray) -> list[tuple[Choice, np.ndarray]]:
+    """Row indices by the compiled loop they need (components and structure)."""
+    keys: dict[tuple, list[int]] = {}
+    models: dict[tuple, tuple[Model, int]] = {}
+    structure = P[:, L.STRUCTURE]
+    for b, row in enumerate(rows):
+        m = model.with_overrides(row) if _changes_choice(row) else model
+        key = (loop_choice_names(m), structure[b].tobytes())
+        keys.setdefault(key, []).append(b)
+        models.setdefault(key, (m, b))
+    return [(loop_choice(models[k][0], P[models[k][1]]), np.array(v)) for k, v in keys.items()]
+
+
+__all__ = ["Metrics", "simulate", "simulate_batch"]

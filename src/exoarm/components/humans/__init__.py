@@ -1,0 +1,1 @@
+"""Built-in component types of this kind, one file each."""

@@ -1,0 +1,231 @@
+"""Which equations a compiled loop calls: the selected components, bound at compile time.
+
+A :class:`Choice` names one type per component kind (controller, wearer, scenario, ...).
+Numba sees it as a type of its own (:class:`ChoiceType`, keyed by the names), so the
+loop is compiled once per choice, each component's equations inlined where the loop
+calls one of the *ports* below, and the machine code is cached on disk under that key
+like any other signature. Nothing is looked up at run time, and a combination that a
+run does not use is never compiled.
+
+Each port reads the component's parameters from its block of the packed vector
+(:data:`exoarm.layout.BLOCK`) in the order the type declares them, and passes them to
+its equation after the signals: a per-joint parameter as the entry of the joint in
+question, a per-cuff one as that cuff's. Callers are generated from the declaration, so
+no offset is written by hand.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from numba.core import types
+from numba.core.errors import TypingError
+from numba.extending import NativeValue, models, overload, register_model, typeof_impl, unbox
+
+from exoarm._jit import INLINE, jit_user
+from exoarm._simd import ld
+from exoarm.layout import BLOCK, BLOCK_SIZE, MAX_CUFFS, MAX_JOINTS
+from exoarm.model.components import ComponentSpec
+
+_SLOTS = {"scalar": 1, "joint": MAX_JOINTS, "cuff": MAX_CUFFS}
+
+
+@dataclass(frozen=True)
+class Choice:
+    """The component types of one compiled loop.
+
+    Attributes
+    ----------
+    parts : tuple of (kind, type name, tag)
+        Sorted by kind. ``tag`` changes when a user's component changes (a hash of its
+        source), so that an edited law is compiled anew instead of loaded from cache.
+    """
+
+    parts: tuple[tuple[str, str, str], ...]
+
+    def name(self, kind: str) -> str:
+        """The type chosen for ``kind``."""
+        for k, name, _ in self.parts:
+            if k == kind:
+                return name
+        raise KeyError(kind)
+
+
+class ChoiceType(types.Type):
+    """Numba's type of a :class:`Choice`: one per combination of component types."""
+
+    def __init__(self, parts: tuple[tuple[str, str, str], ...]) -> None:
+        self.parts = parts
+        text = ", ".join(f"{k}={n}" + (f"@{t}" if t else "") for k, n, t in parts)
+        super().__init__(name=f"Choice({text})")
+
+    def name_of(self, kind: str) -> str:
+        """The type chosen for ``kind``."""
+        for k, name, _ in self.parts:
+            if k == kind:
+                return name
+        raise TypingError(f"{self}: no {kind} chosen")
+
+
+register_model(ChoiceType)(models.OpaqueModel)
+
+
+@typeof_impl.register(Choice)
+def _typeof_choice(val: Choice, c: Any) -> ChoiceType:
+    return ChoiceType(val.parts)
+
+
+@unbox(ChoiceType)
+def _unbox_choice(typ: ChoiceType, obj: Any, c: Any) -> NativeValue:
+    return NativeValue(c.context.get_dummy_value())
+
+
+@dataclass
+class Kernel:
+    """The compiled equations of one component type, and how to call them."""
+
+    kind: str
+    name: str
+    fn: Any                       # a Numba dispatcher
+    spec: ComponentSpec
+    tag: str = ""
+    callers: dict[tuple[str, ...], Any] = field(default_factory=dict)
+
+
+_KERNELS: dict[tuple[str, str], Kernel] = {}
+
+
+def register_kernel(kind: str, name: str, fn: Any, spec: ComponentSpec, tag: str = "") -> None:
+    """Bind the compiled equations ``fn`` to the component type (kind, name)."""
+    if kind in BLOCK:
+        block_layout(spec)  # fails early if the parameters do not fit the block
+    _KERNELS[(kind, name)] = Kernel(kind, name, fn, spec, tag)
+
+
+def kernel(kind: str, name: str) -> Kernel:
+    """The registered equations of a component type."""
+    try:
+        return _KERNELS[(kind, name)]
+    except KeyError:
+        raise KeyError(f"no equations registered for {kind} type {name!r}") from None
+
+
+def choice(names: dict[str, str], tags: dict[str, str] | None = None) -> Choice:
+    """The :class:`Choice` of the given kind -> type names; a component's tag is its
+    registered one, other parts' (the system, the method) from ``tags``."""
+    tags = tags or {}
+
+    def tag(k: str, n: str) -> str:
+        known = _KERNELS.get((k, n))
+        return known.tag if known is not None else tags.get(k, "")
+
+    return Choice(tuple(sorted((k, n, tag(k, n)) for k, n in names.items())))
+
+
+def block_layout(spec: ComponentSpec) -> tuple[tuple[str, int, str], ...]:
+    """(name, offset in its kind's block, per) of each parameter, then each derived value."""
+    out, offset = [], 0
+    for p in spec.params + spec.derived:
+        out.append((p.name, offset, p.per))
+        offset += _SLOTS[p.per]
+    if offset > BLOCK_SIZE[spec.kind]:
+        raise ValueError(f"{spec.kind} type {spec.name!r}: its parameters need {offset} "
+                         f"slots, the block has {BLOCK_SIZE[spec.kind]}")
+    return tuple(out)
+
+
+def _caller(k: Kernel, args: tuple[str, ...]) -> Any:
+    """A compiled ``call(p, j, c, *args)`` that reads the parameters of joint j and cuff c
+    from p and returns ``fn(*args, *parameters)``."""
+    if args not in k.callers:
+        base = BLOCK[k.kind]
+        values = [f"ld(p, {base + off}" + {"scalar": ")", "joint": " + j)", "cuff": " + c)"}[per]
+                  for _, off, per in block_layout(k.spec)]
+        sig = ", ".join(args)
+        src = (f"def call(p, j, c, {sig}):\n"
+               f"    return fn({', '.join([*args, *values])})\n")
+        namespace = {"fn": k.fn, "ld": ld}
+        exec(src, namespace)  # noqa: S102 (generated from the declaration, no user text)
+        k.callers[args] = jit_user(namespace["call"])
+    return k.callers[args]
+
+
+def _bound(sys: Any, kind: str, args: tuple[str, ...]) -> Any:
+    if not isinstance(sys, ChoiceType):
+        return None
+    return _caller(kernel(kind, sys.name_of(kind)), args)
+
+
+# --- the ports: one per component kind -------------------------------------------------
+
+def arm_terms(sys, p, y, w, level):
+    """Fill the arm dynamics' G (and, by level, the link frames, M and C) into w."""
+
+
+@overload(arm_terms, jit_options=INLINE)
+def _ov_arm_terms(sys, p, y, w, level):
+    if not isinstance(sys, ChoiceType):
+        return None
+    fn = kernel("dynamics", sys.name_of("dynamics")).fn
+    return lambda sys, p, y, w, level: fn(sys, p, y, w, level)
+
+
+def wearer_force(sys, p, c, j, s):
+    """F_H at cuff c (driven by joint j) from its :class:`CuffSignals`, N."""
+
+
+@overload(wearer_force, jit_options=INLINE)
+def _ov_wearer_force(sys, p, c, j, s):
+    call = _bound(sys, "human", ("s",))
+    if call is None:
+        return None
+    return lambda sys, p, c, j, s: call(p, j, c, s)
+
+
+def desired_force(sys, p, c, j, s):
+    """F_ds at cuff c (driven by joint j), N."""
+
+
+@overload(desired_force, jit_options=INLINE)
+def _ov_desired_force(sys, p, c, j, s):
+    call = _bound(sys, "desired_force", ("s",))
+    if call is None:
+        return None
+    return lambda sys, p, c, j, s: call(p, j, c, s)
+
+
+def sensor_force(sys, p, c, j, F_H, F_d):
+    """F_ms, the force sensor's reading at cuff c, from F_H and the disturbance F_d, N."""
+
+
+@overload(sensor_force, jit_options=INLINE)
+def _ov_sensor_force(sys, p, c, j, F_H, F_d):
+    call = _bound(sys, "force_sensor", ("F_H", "F_d"))
+    if call is None:
+        return None
+    return lambda sys, p, c, j, F_H, F_d: call(p, j, c, F_H, F_d)
+
+
+def intent(sys, p, j, s):
+    """(theta_ds, omega_ds) of joint j from its :class:`IntentSignals`."""
+
+
+@overload(intent, jit_options=INLINE)
+def _ov_intent(sys, p, j, s):
+    call = _bound(sys, "scenario", ("s",))
+    if call is None:
+        return None
+    return lambda sys, p, j, s: call(p, j, 0, s)
+
+
+def control_law(sys, p, j, s):
+    """u_C of joint j from its :class:`JointSignals`, N m."""
+
+
+@overload(control_law, jit_options=INLINE)
+def _ov_control_law(sys, p, j, s):
+    call = _bound(sys, "controller", ("s",))
+    if call is None:
+        return None
+    return lambda sys, p, j, s: call(p, j, 0, s)

@@ -1,0 +1,74 @@
+"""Every output signal of a stored run, computed from its states on demand.
+
+A run stores only its states on the output grid; the forces, torques and voltages the
+figures show are the loop's outputs (:func:`exoarm.physics.loop.outputs`) at those
+states, evaluated here 4 instants at a time.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from exoarm._jit import jit_alloc
+from exoarm._simd import lanes, ld, lget, lset, slots, splat
+from exoarm.layout import (
+    CUFF_OUT,
+    JNT_OUT,
+    MAX_STATE,
+    OUTPUTS,
+    T_SWITCH,
+    W_CUFF,
+    W_INTENT,
+    W_JNT,
+    W_SIZE,
+)
+from exoarm.physics.loop import sample_outputs
+from exoarm.physics.structure import n_cuffs, n_joints
+
+CUFF_SIGNALS = ("F_H", "F_ds", "F_ms", "e_F")                  # the first 4 CuffOut fields
+JOINT_SIGNALS = ("u_H", "u_E", "u_C", "U_s", "u_M",            # the first 5 Jnt fields
+                 "theta_ds", "omega_ds")                       # the wearer's intent
+N_CUFF_SIGNALS = len(CUFF_SIGNALS)
+N_JOINT_SIGNALS = len(JOINT_SIGNALS)
+
+
+@jit_alloc
+def _signals(sys, zs, p: np.ndarray, t: np.ndarray, Y: np.ndarray, O: np.ndarray) -> None:
+    width = lanes(zs)
+    ny = Y.shape[1]
+    W, SY, SDY, T = slots(zs, W_SIZE), slots(zs, ny), slots(zs, MAX_STATE), slots(zs, 2)
+    n, nc = n_joints(sys, p), n_cuffs(sys, p)
+    K = t.shape[0]
+    for start in range(0, K, width):
+        for m in range(width):
+            r = min(start + m, K - 1)
+            lset(T, 0, m, t[r])
+            lset(T, 1, m, 1.0 if t[r] >= p[T_SWITCH] else 0.0)
+            for i in range(ny):
+                lset(SY, i, m, Y[r, i])
+        sample_outputs(sys, ld(T, 0), SY, p, W, SDY, OUTPUTS, ld(T, 1) != 0.0)
+        for m in range(min(width, K - start)):
+            col = 0
+            for c in range(nc):
+                for f in range(N_CUFF_SIGNALS):
+                    O[start + m, col] = lget(W, W_CUFF + CUFF_OUT * c + f, m)
+                    col += 1
+            for j in range(n):
+                for f in range(N_JOINT_SIGNALS - 2):
+                    O[start + m, col] = lget(W, W_JNT + JNT_OUT * j + f, m)
+                    col += 1
+                O[start + m, col] = lget(W, W_INTENT + 2 * j, m)
+                O[start + m, col + 1] = lget(W, W_INTENT + 2 * j + 1, m)
+                col += 2
+
+
+@jit_alloc
+def signals_4(sys, p, t, Y, O):
+    """Outputs at the stored states, 4 instants at a time."""
+    _signals(sys, splat(0.0), p, t, Y, O)
+
+
+@jit_alloc
+def signals_1(sys, p, t, Y, O):
+    """Outputs at the stored states, one instant at a time."""
+    _signals(sys, 0.0, p, t, Y, O)
