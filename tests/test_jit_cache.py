@@ -1,4 +1,5 @@
-"""The kernel cache key must cover every file that defines compiled kernels."""
+"""The kernel cache key must cover every file that defines compiled kernels, and no
+file of the model layer: editing validation or messages recompiles nothing."""
 
 from __future__ import annotations
 
@@ -11,9 +12,15 @@ from exoarm import _jit
 def test_every_kernel_file_is_hashed():
     root = Path(_jit.__file__).parent
     users = {str(p.relative_to(root)) for p in root.rglob("*.py")
-             if re.search(r"^@(jit|jit_alloc|numba\.njit)\b", p.read_text(), re.M)}
+             if re.search(r"^@(jit|jit_alloc|jit_call|numba\.njit|overload|intrinsic)\b",
+                          p.read_text(), re.M)
+             or re.search(r"^@(controller|wearer|desired_force|force_sensor|intent|arm_dynamics)\(",
+                          p.read_text(), re.M)
+             or "register_method(" in p.read_text()}
     assert users, "found no kernels: the pattern is wrong"
-    assert users <= set(_jit._KERNEL_FILES), users - set(_jit._KERNEL_FILES)
+    hashed = set(_jit.kernel_files())
+    assert users <= hashed, users - hashed
+    assert not any(f.startswith("model/") for f in hashed)
 
 
 def test_cache_folder_is_keyed_by_source():

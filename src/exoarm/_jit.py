@@ -50,12 +50,34 @@ def _no_alias(flags):  # numba.core.compiler.Flags -> Flags
     return flags
 
 
+def _unliteral_calls(disp: numba.core.registry.CPUDispatcher) -> None:
+    """Compile ``disp`` for plain types when compiled code calls it with constants.
+
+    Numba specializes a jitted callee on every constant argument it is called with
+    (``f(x, True)`` and ``f(x, False)`` are two compilations). For the kernels that are
+    functions of their own (:func:`jit_call`) one compilation per argument type is
+    enough; inlined ones keep the specialization, which lets the structure's constants
+    (the number of joints) shape their loops.
+    """
+    from numba.core import types
+
+    template = disp.get_call_template
+
+    def get_call_template(args, kws):
+        return template(tuple(types.unliteral(a) for a in args),
+                        {k: types.unliteral(v) for k, v in kws.items()})
+
+    disp.get_call_template = get_call_template
+
+
 def _kernel(func: Callable, *, inline: bool,
             cache: bool = True) -> numba.core.registry.CPUDispatcher:
     disp = numba.njit(**{**_OPTIONS, "cache": cache}, forceinline=inline)(func)
     # Numba's own switch for LLVM ``noalias`` on array arguments (what it uses for
     # ufunc kernels) has no decorator option; the dispatcher's compiler hook sets it.
     disp._compiler._customize_flags = _no_alias
+    if not inline:
+        _unliteral_calls(disp)
     return disp
 
 

@@ -3,8 +3,8 @@
 ``F64x4`` is LLVM's ``<4 x double>``: arithmetic (``+ - * /``, unary ``-``, ``** 2``),
 ``abs``, :func:`exoarm._llvm.sqrt`, ``math.floor`` and comparisons work on it
 element-wise, mixed with float or int scalars (broadcast to every lane). So a pure
-arithmetic kernel written for floats (``exoarm.physics.human.human_force``,
-``kinematics.compose_dh``, ``paper_dynamics.paper_formulas``, ...) compiles unchanged
+arithmetic kernel written for floats (``exoarm.physics.saturation.saturation``,
+``kinematics.compose_dh``, the components' equations, ...) compiles unchanged
 for vectors: Numba specializes it on the argument type, and each operation is one SIMD
 instruction on 4 lanes, each lane rounding exactly as the scalar code does. Branches on
 values cannot be vectorized: use :func:`select` (comparisons give a mask, ``F64x4Mask``).

@@ -33,7 +33,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("runs") / model.name
     with run_folder(out) as tmp:
         write_json(tmp / "summary.json", summary)
-        write_json(tmp / "model.json", dict(model.source))
+        write_json(tmp / "model.json", model.to_mapping())
         save_figures(result, tmp)
     if args.json:
         print(json.dumps(json.loads((out / "summary.json").read_text()), indent=2))
@@ -64,7 +64,7 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     for v in variables:  # every variable must be a numeric field the model accepts
         for value in (v.low, v.high):
             model.with_overrides({v.path: value})
-        node = model.source
+        node = model.to_mapping()
         for part in v.path.split("."):
             node = node[int(part) - 1] if isinstance(node, list) else node.get(part)
         if isinstance(node, bool) or not isinstance(node, int | float):

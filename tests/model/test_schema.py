@@ -1,4 +1,5 @@
-"""Model files: Table 2 as shipped, and one clear error per kind of invalid input."""
+"""Model files: Table 2 as shipped, one clear error per kind of invalid input, and the
+model as the one source of truth (overrides start from its dataclasses)."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import pytest
 import exoarm
 from exoarm.errors import ModelError
 from exoarm.model.load import apply_overrides, parse_assignment
+from exoarm.model.schema import build_model
 
 
 def test_shipped_models_are_listed():
@@ -58,11 +60,20 @@ def test_pi_strings_in_dh(paper):
     ({"scenario.T": -5.0}, "scenario.T", "> 0"),
     ({"cuffs.3.link": 5}, "cuffs.3.link", "no link 5"),
     ({"cuffs.1.axis": "w"}, "cuffs.1.axis", "x, y, z"),
-    ({"dynamics.variant": "magic"}, "dynamics.variant", "one of"),
-    ({"solver.method": "euler"}, "solver.method", "one of"),
+    ({"dynamics.variant": "magic"}, "dynamics.variant",
+     "unknown dynamics type 'magic' (types: paper, rigid-body)"),
+    ({"solver.method": "euler"}, "solver.method", "unknown method type 'euler' (types: bs23,"),
+    ({"solver.method": "rk4", "solver.step_control": "adaptive"}, "solver.step_control",
+     "no error estimate"),
     ({"controller.H1": "fast"}, "controller.H1", "expected a number"),
-    ({"arm.motor_inertia": [0.0, 0.0, 0.0, 0.0], "arm.link_inertia": [0.0, 0.0, 0.0, 0.0]},
-     "arm", "not positive definite"),
+    ({"controller.type": "pid"}, "controller.type", "unknown controller type 'pid' (types:"),
+    ({"human.type": 3}, "human.type", "unknown human type 3"),
+    ({"controller.a": 0.5}, "controller.a", "moved: write it as desired_force.a"),
+    ({"controller.P2": -1.0}, "controller.P2", "moved: write it as force_sensor.P2"),
+    ({"desired_force.c": [1, 2]}, "desired_force.c", "expected a number"),
+    ({"scenario.theta_ds": [0.1, 0.2]}, "scenario.theta_ds", "expected 4 values"),
+    ({"cuffs.2.K": -1.0}, "cuffs.2.K", ">= 0"),
+    ({"cuffs.2.spring": 1.0}, "cuffs.2.spring", "unknown key (allowed: B, Fmax, K, axis,"),
 ])
 def test_invalid_fields_get_one_line_naming_them(overrides, field, problem):
     with pytest.raises(ModelError) as exc:
@@ -108,9 +119,11 @@ Umax = 12.0
 [controller]
 H1 = 1.0
 H2 = 1.0
+[desired_force]
 a = 0.0
 b = 0.0
 c = 0.0
+[force_sensor]
 P1 = 1.0
 P2 = -1.0
 [scenario]
@@ -136,10 +149,61 @@ def test_set_parsing_and_paths(paper):
     assert parse_assignment("dynamics.variant=rigid-body")[1] == "rigid-body"
     with pytest.raises(ModelError, match="expected PATH=VALUE"):
         parse_assignment("controller.H1")
-    raw = apply_overrides(paper.source, {"cuffs.3.axis": "y", "arm.friction.2": 0.5})
+    mapping = paper.to_mapping()
+    raw = apply_overrides(mapping, {"cuffs.3.axis": "y", "arm.friction.2": 0.5})
     assert raw["cuffs"][2]["axis"] == "y" and raw["arm"]["friction"][1] == 0.5
-    assert paper.source["cuffs"][2]["axis"] == "z"  # the original is untouched
+    assert mapping["cuffs"][2]["axis"] == [0.0, 0.0, 1.0]  # the original is untouched
     with pytest.raises(ModelError, match="index must be 1..4"):
-        apply_overrides(paper.source, {"cuffs.9.K": 1.0})
+        apply_overrides(mapping, {"cuffs.9.K": 1.0})
     m = paper.with_overrides({"cuffs.3.axis": "y", "controller.H1": 7})
     assert m.cuffs[2].axis == (0.0, 1.0, 0.0) and m.controller.H1 == 7.0
+
+
+@pytest.mark.parametrize("name", ["paper2023", "planar2"])
+def test_a_model_is_its_own_file(name):
+    """to_mapping writes every field; building from it gives the same model, so
+    overrides and worker processes need nothing but the dataclasses."""
+    model = exoarm.load_model(name)
+    assert build_model(model.to_mapping(), origin=name) == model
+    again = model.with_overrides({"controller.H1": 7.0}).with_overrides({"controller.H1": 101.0
+                                                                          if name == "paper2023"
+                                                                          else 2.0})
+    assert again == model
+
+
+def test_components_and_their_parameters(paper):
+    assert paper.controller.type == "hybrid" and paper.controller.params == {"H1": 101.0,
+                                                                             "H2": 343.0}
+    assert (paper.desired_force.type, paper.desired_force.c) == ("paper", 0.5)
+    assert (paper.force_sensor.P1, paper.force_sensor.P2) == (1.0, -1.0)
+    assert paper.human.type == "cuff-springs" and paper.cuffs[3].lever == 0.20
+    assert paper.scenario.intent.type == "step" and paper.scenario.theta_ds == (0.25,) * 4
+    assert paper.scenario.omega_ds == (0.0,) * 4  # declared default
+    assert paper.solver.method == "dopri5" and paper.solver.step_control == "adaptive"
+    assert exoarm.load_model("paper2023", {"solver.method": "rk4"}).solver.step_control == "fixed"
+    with pytest.raises(AttributeError, match="no parameter 'H3'"):
+        paper.controller.H3  # noqa: B018
+
+
+def test_loading_compiles_nothing():
+    """model/ is data and validation: a fresh process loads the paper's model without
+    compiling a kernel (the simulation's kernels are still uncompiled afterwards)."""
+    import subprocess
+    import sys
+    import textwrap
+
+    code = textwrap.dedent("""
+        import gc, time
+        t0 = time.perf_counter()
+        import exoarm
+        m = exoarm.load_model("paper2023")
+        dt = time.perf_counter() - t0
+        from numba.core.dispatcher import Dispatcher
+        kernels = [d for d in gc.get_objects() if isinstance(d, Dispatcher)
+                   and d.py_func.__module__.startswith("exoarm")]
+        print(dt, len(kernels), sum(len(d.overloads) for d in kernels))
+    """)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    seconds, kernels, compiled = out.stdout.split()
+    assert int(kernels) > 20 and int(compiled) == 0  # the kernels exist, none is compiled
+    assert float(seconds) < 2.0

@@ -8,6 +8,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from exoarm import dynamics
+
 A2, A3, A4 = 0.30, 0.40, 0.20
 L1 = L2 = L3 = L4 = 0.20
 
@@ -67,14 +69,14 @@ def configurations(rng):
 
 def test_link_rotations_match_appendix(paper, configurations):
     for q in configurations:
-        T = paper.forward_kinematics(q)
+        T = dynamics.forward_kinematics(paper, q)
         for k, R in enumerate(appendix_rotations(q), start=1):
             np.testing.assert_allclose(T[k, :3, :3], R, atol=1e-12)
 
 
 def test_cuff_points_match_appendix(paper, configurations):
     for q in configurations:
-        T = paper.forward_kinematics(q)
+        T = dynamics.forward_kinematics(paper, q)
         for cuff, r in zip(paper.cuffs, appendix_positions(q), strict=True):
             point = T[cuff.link, :3, 3] + T[cuff.link, :3, :3] @ np.array(cuff.position)
             np.testing.assert_allclose(point, r, atol=1e-12)
@@ -83,7 +85,7 @@ def test_cuff_points_match_appendix(paper, configurations):
 def test_jacobians_are_derivatives_of_cuff_points(paper, configurations):
     h = 1e-6
     for q in configurations[:5]:
-        J, _ = paper.cuff_jacobians(q)
+        J, _ = dynamics.cuff_jacobians(paper, q)
         for j in range(4):
             dq = np.zeros(4)
             dq[j] = h
@@ -93,7 +95,7 @@ def test_jacobians_are_derivatives_of_cuff_points(paper, configurations):
 
 def test_jacobian_transpose_products_match_appendix(paper, configurations):
     for q in configurations:
-        J, R = paper.cuff_jacobians(q)
+        J, R = dynamics.cuff_jacobians(paper, q)
         for i, P in enumerate(appendix_JtR(q)):
             np.testing.assert_allclose(J[i].T @ R[i], P, atol=1e-12)
 
@@ -110,7 +112,7 @@ def test_printed_r1_is_not_what_J1_differentiates():
 def test_link3_force_axis_readings(paper):
     # README item 3: along z3 the force reaches joint 1 only; along y3 joints 2 and 3.
     q = np.array([0.2, 0.4, 0.6, 0.8])
-    J, R = paper.cuff_jacobians(q)
+    J, R = dynamics.cuff_jacobians(paper, q)
     z_torque = J[2].T @ R[2] @ [0, 0, 1]
     y_torque = J[2].T @ R[2] @ [0, 1, 0]
     assert z_torque[1:] == pytest.approx([0, 0, 0], abs=1e-12) and abs(z_torque[0]) > 0.1

@@ -6,9 +6,11 @@ import math
 from decimal import Decimal, getcontext
 from fractions import Fraction
 
+import numba
 import numpy as np
 import pytest
 
+from exoarm._simd import load, store
 from exoarm.physics import trig
 
 
@@ -67,10 +69,25 @@ def test_polynomials_interpolate_the_series_at_chebyshev_nodes():
         assert [float(A[i][6] / A[i][i]) for i in range(6)] == list(coef)
 
 
-def test_select_variant_equals_the_branching_one(rng):
-    # the branch-free quadrant choice (the one SIMD lanes use) must give the same bits
+@numba.njit
+def _lanes_sincos(x, out):
+    s, c = trig.sincos(load(x, 0))
+    store(out, 0, s)
+    store(out, 4, c)
+
+
+def test_vector_lanes_and_branches_give_the_same_bits(rng):
+    """For a float the quadrant is chosen by branches, for a vector by selects: both
+    must give the bits of one definition, in every lane (libm's beyond 2^19 too)."""
     xs = np.concatenate([rng.uniform(-5e5, 5e5, 20000), rng.uniform(-10.0, 10.0, 20000),
-                         [k * math.pi / 4 for k in range(-40, 41)], [0.0, -0.0]])
-    for x in xs.tolist():
-        assert trig.sincos_select(x) == trig.sincos(x)
-        assert trig.sin_select(x) == trig.sin(x)
+                         [k * math.pi / 4 for k in range(-40, 41)], [0.0, -0.0, 1e7, 3e6]])
+    xs = xs[:len(xs) // 4 * 4]
+    out = np.zeros(8)
+    for k in range(0, len(xs), 4):
+        x = np.ascontiguousarray(xs[k:k + 4])
+        _lanes_sincos(x, out)
+        for i in range(4):
+            s, c = trig.sincos(float(x[i]))
+            assert (out[i], out[4 + i]) == (s, c)
+            if abs(x[i]) < trig.LIMIT:
+                assert trig._sincos_reduced(float(x[i])) == (s, c)

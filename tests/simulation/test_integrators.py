@@ -1,26 +1,19 @@
-"""Integrators: against SciPy, an analytic solution, and energy conservation."""
+"""The closed loop's integration: against SciPy on the same right-hand side, an analytic
+solution, and energy conservation of the passive arm."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.integrate import RK45, solve_ivp
+from scipy.integrate import solve_ivp
 
 import exoarm
-from exoarm.physics.evaluate import initial_state, rhs_function
-from exoarm.simulation import dopri5
+from exoarm import dynamics
+from exoarm.dynamics import initial_state, rhs_function
 
 PASSIVE = {"cuffs": [], "arm.friction": [0.0, 0.0, 0.0, 0.0],
            "scenario.t_switch": 20.0, "scenario.before_switch": "open",
            "scenario.theta0": [0.3, 1.0, -0.8, 0.5], "scenario.omega0": [0.5, -1.0, 2.0, 0.0]}
-
-
-def test_dopri5_tableau_and_dense_output_match_scipy():
-    np.testing.assert_allclose(dopri5.P, RK45.P, rtol=1e-15)
-    b = np.array([dopri5.B1, 0.0, dopri5.B3, dopri5.B4, dopri5.B5, dopri5.B6, 0.0])
-    np.testing.assert_allclose(b, RK45.B.tolist() + [0.0], rtol=1e-15)
-    e = np.array([dopri5.E1, 0, dopri5.E3, dopri5.E4, dopri5.E5, dopri5.E6, dopri5.E7])
-    np.testing.assert_allclose(e, -RK45.E, rtol=1e-15)  # SciPy stores b4 - b5
 
 
 @pytest.mark.parametrize("variant", ["paper", "rigid-body"])
@@ -82,10 +75,10 @@ def _energy(model, result):
     g = np.array(model.arm.gravity)
     E = []
     for q, v in zip(result.theta[::100], result.omega[::100], strict=True):
-        T = model.forward_kinematics(q)
+        T = dynamics.forward_kinematics(model, q)
         V = -sum(pm.mass * g @ (T[pm.link, :3, 3] + T[pm.link, :3, :3] @ pm.position)
                  for pm in model.arm.masses)
-        E.append(0.5 * v @ model.mass_matrix(q) @ v + V)
+        E.append(0.5 * v @ dynamics.mass_matrix(model, q) @ v + V)
     return np.array(E)
 
 

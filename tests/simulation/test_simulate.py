@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import exoarm
-from exoarm.errors import SimulationError
+from exoarm.dynamics import rhs_function
+from exoarm.errors import ModelError, SimulationError
 from exoarm.metrics import rms
-from exoarm.physics.evaluate import rhs_function
 
 _spec = importlib.util.spec_from_file_location(
     "paper_numpy", Path(__file__).parents[2] / "benchmarks" / "paper_numpy.py")
@@ -42,7 +42,7 @@ def test_trajectory_matches_the_scipy_script(paper):
 def test_metrics_accumulated_in_the_loop_equal_the_signals(paper):
     r = exoarm.simulate(paper)
     np.testing.assert_allclose(r.metrics.rms_eF, rms(r.e_F), rtol=1e-10)
-    np.testing.assert_allclose(r.metrics.final_error, r.theta_ds - r.theta[-1], atol=1e-14)
+    np.testing.assert_allclose(r.metrics.final_error, r.theta_ds[-1] - r.theta[-1], atol=1e-14)
     np.testing.assert_allclose(r.metrics.peak_error, np.max(np.abs(r.theta_ds - r.theta), 0))
     assert r.metrics.n_samples == 20001
     np.testing.assert_allclose(r.e_F, r.F_ds - r.F_ms)
@@ -132,6 +132,25 @@ def test_result_exports(paper):
         r.plot("nope")
     s = r.summary()
     assert s["solver"]["nfev"] == r.stats.nfev > 0 and len(s["metrics"]["rms_eF"]) == 4
+
+
+def test_indefinite_inertia_is_refused_before_the_first_step(paper):
+    bad = paper.with_overrides({"arm.motor_inertia": [0.0] * 4})  # valid data: M11(0) = 0
+    with pytest.raises(ModelError) as exc:
+        exoarm.simulate(bad)
+    msg = str(exc.value)
+    assert "\n" not in msg and msg.startswith("paper2023: arm: the inertia matrix M(q) is not "
+                                              "positive definite at q = [0. 0. 0. 0.] rad")
+    batch = exoarm.simulate_batch(paper, [{}, {"arm.motor_inertia": [0.0] * 4}])
+    assert batch.status[0] == 0 and batch.status[1] == 4 and "positive definite" in \
+        batch.messages[1]
+
+
+def test_compilation_is_timed_apart(paper):
+    r = exoarm.simulate(paper, overrides={"scenario.T": 0.5})
+    s = r.summary()
+    assert s["wall_time_s"] == r.stats.wall_time < 1.0  # a 0.5 s run, kernels cached
+    assert "compile_time_s" in s and s["compile_time_s"] >= 0.0
 
 
 def test_planar_arm_reaches_its_target(planar):

@@ -142,6 +142,11 @@ def register(spec: ComponentSpec) -> ComponentSpec:
     return spec
 
 
+def registered(kind: str, name: Any) -> ComponentSpec | None:
+    """The spec of type ``name`` of ``kind``, or None."""
+    return _REGISTRY.get((kind, name)) if isinstance(name, str) else None
+
+
 def types_of(kind: str) -> list[str]:
     """Names of the registered types of one kind, sorted."""
     return sorted(name for k, name in _REGISTRY if k == kind)

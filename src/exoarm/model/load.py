@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from exoarm.errors import ModelError
+from exoarm.model import components
 from exoarm.model.params import Model
 from exoarm.model.schema import build_model
 
@@ -105,14 +106,41 @@ def load_model(name_or_path: str | Path = "paper2023",
     return build_model(raw, origin=origin)
 
 
+def _retype(raw: dict[str, Any], overrides: Mapping[str, Any]) -> None:
+    """Where an override selects another component type, drop the old type's own
+    parameters (and a method's implied step control) from ``raw``, in place, so that
+    ``--set controller.type=...`` needs only the new type's parameters."""
+    for kind, (section, key, default) in components.KINDS.items():
+        path = f"{section}.{key}"
+        table = raw.get(section)
+        if path not in overrides or not isinstance(table, dict):
+            continue
+        old = table.get(key, default)
+        spec = components.registered(kind, old)
+        if old == overrides[path] or spec is None:
+            continue
+        names = {p.name for p in spec.params}
+        for name in names | ({"step_control"} if spec.settings.get("step_control",
+                                                                     "adaptive")
+                             == table.get("step_control") else set()):
+            table.pop(name, None)
+        if kind == "human":
+            for cuff in raw.get("cuffs", []):
+                if isinstance(cuff, dict):
+                    for name in names:
+                        cuff.pop(name, None)
+
+
 def apply_overrides(raw: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
     """Return a deep copy of ``raw`` with dotted paths replaced.
 
     Path parts are table keys, or 1-based indices into lists and arrays of tables
     (``"cuffs.3.axis"``, ``"arm.friction.2"``). A missing key is created, so that
-    validation can reject it by name if it is unknown.
+    validation can reject it by name if it is unknown. An override that selects another
+    component type (``controller.type``) drops the old type's parameters first.
     """
     out = copy.deepcopy(dict(raw))
+    _retype(out, overrides)
     for path, value in overrides.items():
         parts = path.split(".")
         node: Any = out

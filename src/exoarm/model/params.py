@@ -155,10 +155,11 @@ class Component:
         return dict(self.values)
 
     def __getattr__(self, name: str) -> Value:
-        for key, value in object.__getattribute__(self, "values"):
+        fields = object.__getattribute__(self, "__dict__")  # empty while unpickling
+        for key, value in fields.get("values", ()):
             if key == name:
                 return value
-        raise AttributeError(f"{self.type!r} has no parameter {name!r}")
+        raise AttributeError(f"{fields.get('type', 'component')!r} has no parameter {name!r}")
 
 
 @dataclass(frozen=True)
@@ -190,7 +191,7 @@ class Cuff:
     wearer: tuple[tuple[str, float], ...] = ()
 
     def __getattr__(self, name: str) -> float:
-        for key, value in object.__getattribute__(self, "wearer"):
+        for key, value in object.__getattribute__(self, "__dict__").get("wearer", ()):
             if key == name:
                 return value
         raise AttributeError(f"cuff has no parameter {name!r}")
@@ -247,7 +248,10 @@ class Scenario:
     before_switch: str
 
     def __getattr__(self, name: str) -> Value:
-        return getattr(object.__getattribute__(self, "intent"), name)
+        intent = object.__getattribute__(self, "__dict__").get("intent")
+        if intent is None:
+            raise AttributeError(name)
+        return getattr(intent, name)
 
 
 @dataclass(frozen=True)

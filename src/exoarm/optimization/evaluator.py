@@ -2,7 +2,8 @@
 
 Each point is one simulation (metrics only). Points go out in chunks of up to
 :data:`CHUNK`, each simulated as one batch (4 at a time in SIMD lanes where the model
-allows, :mod:`exoarm.simulation.lanes`; a point's numbers do not depend on its chunk).
+allows; a point's numbers do not depend on its chunk). Workers receive the model
+itself (the frozen dataclasses, pickled), not its file.
 With ``workers > 1`` chunks go to a pool of processes (spawned, so that no
 compiled-thread state is forked); every result is handed to ``on_result`` as soon as its
 chunk completes, so that a caller can store it before the rest of the batch is done.
@@ -16,7 +17,7 @@ import os
 import signal
 import sys
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -60,12 +61,14 @@ def _die_with_parent() -> None:
             pass
 
 
-def _init_worker(source: Mapping[str, Any], name: str) -> None:
-    from exoarm.model.schema import build_model
+def _init_worker(model: Model) -> None:
+    import exoarm  # noqa: F401 (registers the built-in component types)
+    from exoarm.model.load import load_plugins
 
     _die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and shuts down
-    _WORKER["model"] = build_model(source, origin=name)
+    load_plugins(model.plugins, model.name)  # the model's own component types, if any
+    _WORKER["model"] = model
 
 
 Result = tuple[dict | None, int, str, float]
@@ -159,7 +162,7 @@ class Evaluator:
         if self._pool is None:
             self._pool = cf.ProcessPoolExecutor(
                 max_workers=self.workers, mp_context=mp.get_context("spawn"),
-                initializer=_init_worker, initargs=(dict(self.model.source), self.model.name))
+                initializer=_init_worker, initargs=(self.model,))
         futures = {self._pool.submit(_worker_task, [self.overrides(points[i]) for i in chunk]):
                    chunk for chunk in chunks}
         for fut in cf.as_completed(futures):

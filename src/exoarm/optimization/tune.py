@@ -63,7 +63,7 @@ class TuneResult:
 def run_config(model: Model, variables: Sequence[Variable], objective: Objective, np_: int,
                generations: int, seed: int) -> dict[str, Any]:
     """Everything that determines a run's result (its store key)."""
-    return {"optimizer": "bcmo", "model": dict(model.source),
+    return {"optimizer": "bcmo", "model": model.to_mapping(),
             "variables": [[v.path, v.low, v.high] for v in variables],
             "objective": objective.text, "np": np_, "generations": generations, "seed": seed}
 

@@ -1,13 +1,17 @@
-"""The physics of the paper, each equation a pure compiled function.
+"""The closed loop's physics, written once as pure compiled functions.
 
-Modules, in the order the right-hand side uses them:
+Generic over one run and 4 runs in SIMD lanes (:mod:`exoarm._simd`); the component
+types it calls are chosen at compile time (:mod:`~exoarm.physics.dispatch`). Modules,
+in the order the right-hand side uses them:
 
+- :mod:`~exoarm.physics.pack`: a model as the flat parameter vector the kernels read.
+- :mod:`~exoarm.physics.structure`: joints, rows, cuffs and masses as compile-time constants.
+- :mod:`~exoarm.physics.trig`: inlined sin and cos.
 - :mod:`~exoarm.physics.kinematics`: D-H transforms and link frames, Eq. (1), (2).
-- :mod:`~exoarm.physics.rigid_body`: M, C, G of any D-H chain with point masses.
-- :mod:`~exoarm.physics.paper_dynamics`: M, C, G as printed, Eq. (20) to (22).
-- :mod:`~exoarm.physics.human`: the wearer's saturating spring-dampers, Eq. (5), (6).
-- :mod:`~exoarm.physics.controller`: desired force, measured force, hybrid law, Eq. (8) to (12).
-- :mod:`~exoarm.physics.motor`: saturated voltage and DC motor, Eq. (13) to (16).
-- :mod:`~exoarm.physics.system`: Eq. (3) assembled over the packed parameter vector.
-- :mod:`~exoarm.physics.evaluate`: NumPy-facing wrappers for users and tests.
+- :mod:`~exoarm.physics.dispatch`: the ports to the selected components.
+- :mod:`~exoarm.physics.signals`: what the components receive.
+- :mod:`~exoarm.physics.saturation`, :mod:`~exoarm.physics.motor`,
+  :mod:`~exoarm.physics.disturbance`: Eq. (5), (13) to (16), the sensor's F_d(t).
+- :mod:`~exoarm.physics.cholesky`: M(q) qdd = tau.
+- :mod:`~exoarm.physics.loop`: Eq. (3), the closed loop wired once.
 """

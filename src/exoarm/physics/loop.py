@@ -38,6 +38,7 @@ from exoarm.layout import (
     MOTOR_GAIN,
     MU,
     OMEGA0,
+    OUTPUTS,
     RA,
     STALL,
     THETA0,
@@ -178,10 +179,17 @@ def evaluate(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.
 
 
 @jit_call
-def sample_outputs(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray,
-                   dy: np.ndarray, level: int, stage2: bool) -> None:
-    """:func:`outputs` as a function of its own, for the output grid (not inlined)."""
-    outputs(sys, t, y, p, w, dy, level, stage2)
+def forces(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.ndarray,
+           stage2: bool) -> None:
+    """:func:`outputs` at ``FORCES`` (what the metrics need), a function of its own."""
+    outputs(sys, t, y, p, w, dy, FORCES, stage2)
+
+
+@jit_call
+def joint_outputs(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray,
+                  dy: np.ndarray, stage2: bool) -> None:
+    """:func:`outputs` at ``OUTPUTS`` (every signal of a stored run), of its own."""
+    outputs(sys, t, y, p, w, dy, OUTPUTS, stage2)
 
 
 @jit_call

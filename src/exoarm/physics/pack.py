@@ -23,12 +23,11 @@ _SCALAR_KINDS = ("controller", "desired_force", "force_sensor", "scenario")
 
 def _selected(model: Model) -> list[tuple[str, Component, dict[str, Any]]]:
     """(kind, component, values) of every component with a parameter block."""
-    human = dict(model.human.values)
-    for c in model.cuffs:
-        for name, value in c.wearer:
-            human.setdefault(name, [])
-            human[name] = [*human[name], value]
-    human = {k: tuple(v) if isinstance(v, list) else v for k, v in human.items()}
+    human: dict[str, Any] = dict(model.human.values)
+    spec = components.lookup("human", model.human.type, model.name, "human.type")
+    for param in spec.params:
+        if param.per == "cuff":
+            human[param.name] = tuple(dict(c.wearer)[param.name] for c in model.cuffs)
     return [("controller", model.controller, model.controller.params),
             ("desired_force", model.desired_force, model.desired_force.params),
             ("force_sensor", model.force_sensor, model.force_sensor.params),

@@ -131,7 +131,7 @@ def _start_row(sys, P: np.ndarray, b: int, l: int, PL: np.ndarray, LS: np.ndarra
     for s in range(SIZE):
         lset(PL, s, l, p[s])
     ny = y1.shape[0]
-    bad = start_check(sys, p, w1, y1, Q)
+    bad = start_check(sys, p, w1, y1, k1, Q)
     if bad >= 0:
         info[0], info[1] = -1.0, float(bad)
         return NOT_POSITIVE_DEFINITE

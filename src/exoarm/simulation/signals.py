@@ -15,14 +15,13 @@ from exoarm.layout import (
     CUFF_OUT,
     JNT_OUT,
     MAX_STATE,
-    OUTPUTS,
     T_SWITCH,
     W_CUFF,
     W_INTENT,
     W_JNT,
     W_SIZE,
 )
-from exoarm.physics.loop import sample_outputs
+from exoarm.physics.loop import joint_outputs
 from exoarm.physics.structure import n_cuffs, n_joints
 
 CUFF_SIGNALS = ("F_H", "F_ds", "F_ms", "e_F")                  # the first 4 CuffOut fields
@@ -46,7 +45,7 @@ def _signals(sys, zs, p: np.ndarray, t: np.ndarray, Y: np.ndarray, O: np.ndarray
             lset(T, 1, m, 1.0 if t[r] >= p[T_SWITCH] else 0.0)
             for i in range(ny):
                 lset(SY, i, m, Y[r, i])
-        sample_outputs(sys, ld(T, 0), SY, p, W, SDY, OUTPUTS, ld(T, 1) != 0.0)
+        joint_outputs(sys, ld(T, 0), SY, p, W, SDY, ld(T, 1) != 0.0)
         for m in range(min(width, K - start)):
             col = 0
             for c in range(nc):

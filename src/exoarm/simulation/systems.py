@@ -32,19 +32,14 @@ from exoarm.layout import (
     ACC_SUM_EF2,
     ACC_SUM_TH2,
     CUFF_OUT,
-    FORCES,
-    FULL,
-    MAX_JOINTS,
+    T_SWITCH,
     THETA0,
     W_CUFF,
     W_INTENT,
-    W_M,
     CuffOut,
 )
-from exoarm.physics.cholesky import cholesky_solve
-from exoarm.physics.dispatch import ChoiceType, arm_terms
-from exoarm.physics.kinematics import joint_trig
-from exoarm.physics.loop import evaluate, sample_outputs
+from exoarm.physics.dispatch import ChoiceType
+from exoarm.physics.loop import evaluate, forces
 from exoarm.physics.structure import n_cuffs, n_joints
 
 _ODES: dict[str, Any] = {}
@@ -94,8 +89,7 @@ def observe(sys, t, y, p, w, dy, stage2):
 def _ov_observe(sys, t, y, p, w, dy, stage2):
     kind = _system(sys)
     if kind == "closed-loop":
-        return lambda sys, t, y, p, w, dy, stage2: sample_outputs(sys, t, y, p, w, dy, FORCES,
-                                                                 stage2)
+        return lambda sys, t, y, p, w, dy, stage2: forces(sys, t, y, p, w, dy, stage2)
     if kind is not None:
         return lambda sys, t, y, p, w, dy, stage2: None
     return None
@@ -134,39 +128,33 @@ def _record_loop(sys, w: np.ndarray, y: np.ndarray, p: np.ndarray, acc: np.ndarr
             acc[ACC_PEAK_ERR + j] = abs(e)
 
 
-def start_check(sys, p, w, y, Q):
+def start_check(sys, p, w, y, dy, Q):
     """-1 if the system may start, else the index of the configuration in Q (rows of
-    joint angles) where the closed loop's M(q) is not positive definite."""
+    joint angles) where the closed loop's M(q) is not positive definite (y, dy:
+    scratch)."""
 
 
 @overload(start_check, jit_options=INLINE)
-def _ov_start_check(sys, p, w, y, Q):
+def _ov_start_check(sys, p, w, y, dy, Q):
     kind = _system(sys)
     if kind == "closed-loop":
-        return lambda sys, p, w, y, Q: _inertia_check(sys, p, w, y, Q)
+        return lambda sys, p, w, y, dy, Q: _inertia_check(sys, p, w, y, dy, Q)
     if kind is not None:
-        return lambda sys, p, w, y, Q: -1
+        return lambda sys, p, w, y, dy, Q: -1
     return None
 
 
 @jit
-def _inertia_check(sys, p: np.ndarray, w: np.ndarray, y: np.ndarray, Q: np.ndarray) -> int:
-    """M(q) at the initial angles and at each row of Q, by the chosen arm dynamics."""
+def _inertia_check(sys, p: np.ndarray, w: np.ndarray, y: np.ndarray, dy: np.ndarray,
+                   Q: np.ndarray) -> int:
+    """M(q) at the initial angles and at each row of Q (speeds 0), by the right-hand
+    side's own Cholesky factorization (one compiled copy of the dynamics)."""
     n = n_joints(sys, p)
     for r in range(Q.shape[0] + 1):
         for i in range(y.shape[0]):
             y[i] = 0.0
         for j in range(n):
             y[j] = p[THETA0 + j] if r == 0 else Q[r - 1, j]
-        joint_trig(y, n, w)
-        arm_terms(sys, p, y, w, FULL)
-        for i in range(n):
-            for k in range(n):
-                v = w[W_M + MAX_JOINTS * i + k]
-                if not np.isfinite(v):
-                    return r
-        dummy = y  # the solve's right-hand side is irrelevant: only the factor counts
-        if not cholesky_solve(w, dummy, 0, n):
+        if not evaluate(sys, p[T_SWITCH], y, p, w, dy, True):
             return r
     return -1
-

@@ -1,10 +1,13 @@
-"""Dynamics: the rigid-body variant against Pinocchio, the paper variant against the
-README's corrected closed forms, and Lagrangian identities by finite differences."""
+"""Dynamics queries (exoarm.dynamics): the rigid-body type against Pinocchio, the paper
+type against the corrected closed forms of the paper notes, and Lagrangian identities by
+finite differences."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+
+from exoarm import dynamics
 
 pin = pytest.importorskip("pinocchio")
 
@@ -77,9 +80,9 @@ def test_rigid_body_matches_pinocchio(name, rng):
     for _ in range(25):
         q, v = rng.uniform(-np.pi, np.pi, n), rng.uniform(-3, 3, n)
         M, C, G = pinocchio_terms(pm, q, v)
-        assert _rel(model.mass_matrix(q), M) < 1e-9
-        assert _rel(model.coriolis(q, v), C) < 1e-9
-        assert _rel(model.gravity(q), G) < 1e-9
+        assert _rel(dynamics.mass_matrix(model, q), M) < 1e-9
+        assert _rel(dynamics.coriolis(model, q, v), C) < 1e-9
+        assert _rel(dynamics.gravity(model, q), G) < 1e-9
 
 
 def test_pinocchio_model_reproduces_the_chain(paper):
@@ -89,7 +92,7 @@ def test_pinocchio_model_reproduces_the_chain(paper):
     q = np.array([0.3, -0.5, 0.7, 0.2])
     pin.forwardKinematics(pm, data, q)
     wrist = data.oMi[4].translation
-    np.testing.assert_allclose(wrist, paper.forward_kinematics(q)[3, :3, 3], atol=1e-12)
+    np.testing.assert_allclose(wrist, dynamics.forward_kinematics(paper, q)[3, :3, 3], atol=1e-12)
 
 
 def test_paper_variant_differs_only_by_the_printed_typo(paper, rng):
@@ -103,9 +106,11 @@ def test_paper_variant_differs_only_by_the_printed_typo(paper, rng):
     D[2, 3] = D[3, 2] = m4 * a4**2
     for _ in range(25):
         q, v = rng.uniform(-np.pi, np.pi, 4), rng.uniform(-3, 3, 4)
-        np.testing.assert_allclose(paper.mass_matrix(q) + D, rb.mass_matrix(q), atol=1e-13)
-        np.testing.assert_allclose(paper.coriolis(q, v), rb.coriolis(q, v), atol=1e-12)
-        np.testing.assert_allclose(paper.gravity(q), rb.gravity(q), atol=1e-12)
+        M, C, G = dynamics.dynamics_terms(paper, q, v)
+        M_rb, C_rb, G_rb = dynamics.dynamics_terms(rb, q, v)
+        np.testing.assert_allclose(M + D, M_rb, atol=1e-13)
+        np.testing.assert_allclose(C, C_rb, atol=1e-12)
+        np.testing.assert_allclose(G, G_rb, atol=1e-12)
 
 
 @pytest.mark.parametrize("variant", ["paper", "rigid-body"])
@@ -115,17 +120,18 @@ def test_coriolis_is_the_christoffel_form(paper, variant, rng):
     h = 1e-6
     for _ in range(5):
         q, v = rng.uniform(-np.pi, np.pi, 4), rng.uniform(-2, 2, 4)
-        dM = [(model.mass_matrix(q + h * e) - model.mass_matrix(q - h * e)) / (2 * h)
+        dM = [(dynamics.mass_matrix(model, q + h * e)
+               - dynamics.mass_matrix(model, q - h * e)) / (2 * h)
               for e in np.eye(4)]
         Mdot = sum(vk * dMk for vk, dMk in zip(v, dM, strict=True))
         expected = Mdot @ v - 0.5 * np.array([v @ dMk @ v for dMk in dM])
-        np.testing.assert_allclose(model.coriolis(q, v), expected, atol=1e-7)
+        np.testing.assert_allclose(dynamics.coriolis(model, q, v), expected, atol=1e-7)
 
 
 def test_gravity_is_the_gradient_of_potential_energy(planar, rng):
     """G = dV/dq with V = -sum m g . p (planar arm, masses off the frame origins)."""
     def potential(q):
-        T = planar.forward_kinematics(q)
+        T = dynamics.forward_kinematics(planar, q)
         g = np.array(planar.arm.gravity)
         return -sum(pm.mass * g @ (T[pm.link, :3, 3] + T[pm.link, :3, :3] @ pm.position)
                     for pm in planar.arm.masses)
@@ -134,13 +140,13 @@ def test_gravity_is_the_gradient_of_potential_energy(planar, rng):
     for _ in range(5):
         q = rng.uniform(-np.pi, np.pi, 2)
         grad = [(potential(q + h * e) - potential(q - h * e)) / (2 * h) for e in np.eye(2)]
-        np.testing.assert_allclose(planar.gravity(q), grad, atol=1e-7)
+        np.testing.assert_allclose(dynamics.gravity(planar, q), grad, atol=1e-7)
 
 
 def test_mass_matrix_is_symmetric_positive_definite(paper, rng):
     for variant in ("paper", "rigid-body"):
         model = paper.with_overrides({"dynamics.variant": variant})
         for _ in range(10):
-            M = model.mass_matrix(rng.uniform(-np.pi, np.pi, 4))
+            M = dynamics.mass_matrix(model, rng.uniform(-np.pi, np.pi, 4))
             np.testing.assert_allclose(M, M.T, atol=1e-14)
             assert np.linalg.eigvalsh(M)[0] > 0
