@@ -1,6 +1,6 @@
 # Two entry points for a fresh machine:
 #   make reproduce   -> reproduce the paper (runs/reproduce/report.md and figures)
-#   make test        -> run the test suite (and ruff)
+#   make test        -> run the test suite (with ruff and the import-layer contract)
 # Both create .venv from requirements.lock first; nothing installed by hand is used.
 
 PY ?= python3
@@ -20,8 +20,9 @@ reproduce: $(STAMP)
 	$(BIN)/exoarm reproduce --out runs/reproduce
 
 test: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks
-	$(BIN)/python -m pytest -q
+	$(BIN)/ruff check src tests benchmarks examples
+	$(BIN)/lint-imports
+	$(BIN)/python -m pytest -q -n auto --dist loadfile
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py

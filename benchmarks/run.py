@@ -16,8 +16,9 @@ Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for bot
     the box (``python -m exoarm.reports.tolerance``);
 
 and prints each time with the ratio (c)/(a). Compilation is measured apart, in fresh
-processes: one with an empty kernel cache (compile) and one with the cache it left
-(load only).
+processes: one ``exoarm.simulate`` with an empty kernel cache (compiles what a single
+run needs), the same with the cache it left (load only), and the batch kernels (SIMD
+lanes) on top.
 """
 
 from __future__ import annotations
@@ -40,17 +41,19 @@ TOL = {"solver.rtol": 1e-6, "solver.atol": 1e-6}
 FIRST_CALL = (
     "import os, time; t0 = time.perf_counter(); import exoarm; "
     "m = exoarm.load_model('paper2023', {'solver.rtol': 1e-6, 'solver.atol': 1e-6}); "
-    "exoarm.simulate(m); exoarm.simulate_batch(m, [{}]); "
+    "exoarm.simulate(m); t1 = time.perf_counter(); "
     "exoarm.simulate_batch(m, [{}] * ((os.cpu_count() or 1) + 1)); "  # the lane kernels
-    "print(time.perf_counter() - t0)"
+    "print(t1 - t0, time.perf_counter() - t1)"
 )
 
 
-def _first_call(cache: str) -> float:
+def _first_call(cache: str) -> tuple[float, float, str]:
+    """(seconds to the end of one simulate, seconds of a lane batch after it, stderr)."""
     env = {**os.environ, "EXOARM_CACHE_DIR": cache}
     out = subprocess.run([sys.executable, "-c", FIRST_CALL], env=env, check=True,
                          capture_output=True, text=True)
-    return float(out.stdout.strip().splitlines()[-1])
+    single, batch = (float(x) for x in out.stdout.strip().splitlines()[-1].split())
+    return single, batch, out.stderr
 
 
 def _median(f, repeat: int) -> tuple[float, float]:
@@ -69,8 +72,8 @@ def main() -> None:
     rep = 3 if args.quick else 10
 
     with tempfile.TemporaryDirectory() as cache:
-        cold = _first_call(cache)
-        warm = _first_call(cache)
+        cold, cold_batch, notice = _first_call(cache)
+        warm, warm_batch, _ = _first_call(cache)
 
     import exoarm
     import paper_numpy
@@ -109,8 +112,12 @@ def main() -> None:
     cores = os.cpu_count()
     print(f"exoarm benchmark, {cores} cores, Python {sys.version.split()[0]}")
     print("paper case, T = 20 s, rtol = atol = 1e-6, 1 kHz grid")
-    print(f"compile (fresh process, empty cache):   {cold:8.2f} s")
-    print(f"load    (fresh process, cached kernels): {warm:8.2f} s")
+    print(f"cold start: one simulate, fresh process, empty cache: {cold:6.2f} s  [target <= 20]"
+          f"; then the lane-batch kernels: {cold_batch:.2f} s")
+    print(f"cached start: one simulate, fresh process:           {warm:6.2f} s  [target <= 1]"
+          f"; a lane batch after it: {warm_batch:.2f} s")
+    print("  notice printed on the cold start: "
+          + (notice.strip().splitlines()[0] if notice.strip() else "(none)"))
     print(f"(a) exoarm single run:         median {1e3 * a_med:8.2f} ms  (min {1e3 * a_min:.2f}),"
           f" {r.stats.nfev} evaluations")
     print(f"(b) exoarm batch of 500 gains: median {b_med:8.3f} s   (min {b_min:.3f}), "
@@ -128,11 +135,12 @@ def main() -> None:
               f"best RMS(e_F4) {opt[tol].fun:.4f} N at H1 = {opt[tol].x[0]:.1f}, "
               f"H2 = {opt[tol].x[1]:.1f}")
     print(f"ratio (c)/(a) = {c_med / a_med:.0f}   [target >= 200]")
-    print(f"targets: (a) <= 10 ms -> {'met' if a_med <= 0.010 else 'missed'}; "
-          f"(b) <= 2 s -> {'met' if b_med <= 2.0 else 'missed'}; "
-          f"(d) <= 3 s -> {'met' if d_med <= 3.0 else 'missed'} at 1e-6, "
-          + ", ".join(f"{'met' if med <= 3.0 else 'missed'} at {tol:g}"
-                      for tol, (med, _) in d_fine.items()))
+    d8 = d_fine[1e-8][0]
+    print(f"targets: (c)/(a) >= 200 -> {'met' if c_med / a_med >= 200 else 'missed'}; "
+          f"(d) at 1e-8 <= 1.5 s -> {'met' if d8 <= 1.5 else 'missed'}; "
+          f"(d) at 1e-6 <= 1.2 s -> {'met' if d_med <= 1.2 else 'missed'}; "
+          f"cold start <= 20 s -> {'met' if cold <= 20 else 'missed'}; "
+          f"cached start <= 1 s -> {'met' if warm <= 1 else 'missed'}")
     print(f"agreement: max |theta_exoarm - theta_scipy| = "
           f"{np.max(np.abs(r.theta - ref.y[:4].T)):.2e} rad")
 

@@ -20,7 +20,7 @@ _HERE = Path(__file__).parent
 # The files that define compiled kernels or the constants and tableaus they read; the
 # model layer (validation, error messages) is not among them, so editing it recompiles
 # nothing.
-_KERNEL_GLOBS = ("_jit.py", "_llvm.py", "_simd.py", "layout.py", "physics/*.py",
+_KERNEL_GLOBS = ("_jit.py", "_llvm.py", "_simd.py", "layout.py", "vec.py", "physics/*.py",
                  "components/**/*.py", "simulation/*.py", "simulation/methods/*.py")
 
 

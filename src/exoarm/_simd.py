@@ -20,7 +20,15 @@ import operator
 
 from llvmlite import ir
 from numba.core import cgutils, types
-from numba.extending import intrinsic, models, overload, register_model
+from numba.extending import (
+    NativeValue,
+    intrinsic,
+    models,
+    overload,
+    register_model,
+    typeof_impl,
+    unbox,
+)
 
 from exoarm._jit import INLINE
 
@@ -606,3 +614,25 @@ def _ov_zero_like(A):
     if _is_slots(A, 2):
         return lambda A: splat(0.0)
     return None
+
+
+class _VectorMarker:
+    """The Python object typed as a 4-lane vector (:data:`VECTOR`)."""
+
+    def __repr__(self) -> str:
+        return "exoarm._simd.VECTOR"
+
+
+VECTOR = _VectorMarker()
+"""Pass to a generic kernel where a value's type selects the mode: it arrives as a
+vector of zeros, so the kernel compiles for 4 lanes (0.0 selects one run)."""
+
+
+@typeof_impl.register(_VectorMarker)
+def _typeof_marker(val, c):
+    return f64x4
+
+
+@unbox(F64x4)
+def _unbox_marker(typ, obj, c):
+    return NativeValue(ir.Constant(_V, [0.0] * WIDTH))

@@ -134,9 +134,9 @@ T = 1.0
         f = tmp_path / f"chain{n}.toml"
         f.write_text(chain(n))
         m = exoarm.load_model(f)
-        assert m.n_joints == n
-        r = exoarm.simulate(m)
-        assert r.theta.shape == (1001, n)
+        assert m.n_joints == n and len(m.arm.dh) == n
+    r = exoarm.simulate(m)  # the longest chain runs too (each structure compiles once)
+    assert r.theta.shape == (1001, 7) and r.stats.status == 0
     f = tmp_path / "chain8.toml"
     f.write_text(chain(8))
     with pytest.raises(ModelError, match="arm.dh: needs 1 to 7"):

@@ -66,9 +66,9 @@ def test_objectives_and_variables_parse():
 
 
 def test_failed_simulations_score_inf_and_are_recorded(paper, tmp_path):
-    # H2 over [-1e9, -1e8]: absurd negative position gain; with a coarse RK4 step it
-    # blows up. Such points must score +inf, be stored, and not stop the run.
-    model = paper.with_overrides({"solver.method": "rk4", "solver.dt": 0.05,
+    # an absurdly stiff wearer with coarse fixed steps blows up. Such points must score
+    # +inf, be stored, and not stop the run.
+    model = paper.with_overrides({"solver.step_control": "fixed", "solver.dt": 0.05,
                                   "solver.substeps": 1, "scenario.T": 2.0,
                                   "cuffs.4.K": 1e9, "cuffs.4.B": 1e7})
     store = tmp_path / "s.sqlite"

@@ -61,14 +61,17 @@ def test_analytic_solution_is_met_to_tolerance():
         assert np.max(np.abs(r.theta[:, 0] - exact_th)) < 50 * rtol * 2.0
 
 
-def test_rk4_is_fourth_order():
+def test_fixed_steps_converge_at_the_methods_order():
+    """Dormand-Prince in fixed steps on the closed loop: the error of the analytic decay
+    falls 2^5 = 32 times when the step halves."""
     I, b, w0 = 1.0 * 0.3**2 + 0.01, 0.2, 2.0
     errs = []
     for substeps in (1, 2):
-        r = exoarm.simulate(_friction_only(1e-3, "rk4", substeps).with_overrides(
-            {"solver.dt": 0.05}))
+        model = _friction_only(1e-3, "dopri5", substeps).with_overrides(
+            {"solver.dt": 0.1, "solver.step_control": "fixed"})
+        r = exoarm.simulate(model)
         errs.append(np.max(np.abs(r.omega[:, 0] - w0 * np.exp(-b * r.t / I))))
-    assert 12.0 < errs[0] / errs[1] < 20.0  # 2^4 = 16
+    assert 26.0 < errs[0] / errs[1] < 38.0
 
 
 def _energy(model, result):

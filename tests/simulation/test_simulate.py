@@ -107,15 +107,17 @@ def test_motors_before_the_switch(paper):
 
 
 def test_blow_up_names_time_and_joint(paper):
-    bad = paper.with_overrides({"solver.method": "rk4", "solver.dt": 0.05, "solver.substeps": 1,
-                                "cuffs.4.K": 1e9, "cuffs.4.B": 1e7, "cuffs.4.Fmax": 1e6})
+    bad = paper.with_overrides({"solver.step_control": "fixed", "solver.dt": 0.05,
+                                "solver.substeps": 1, "cuffs.4.K": 1e9, "cuffs.4.B": 1e7,
+                                "cuffs.4.Fmax": 1e6})
     with pytest.raises(SimulationError, match=r"at t = [0-9.]+ s: .*joint \d"):
         exoarm.simulate(bad)
     partial = exoarm.simulate(bad, check=False)
     assert partial.stats.status != 0 and np.isinf(partial.metrics.rms_eF_all)
-    batch = exoarm.simulate_batch(paper, [{}, {"solver.method": "rk4", "solver.dt": 0.05,
-                                               "solver.substeps": 1, "cuffs.4.K": 1e9,
-                                               "cuffs.4.B": 1e7, "cuffs.4.Fmax": 1e6}])
+    batch = exoarm.simulate_batch(paper, [{}, {"solver.step_control": "fixed",
+                                               "solver.dt": 0.05, "solver.substeps": 1,
+                                               "cuffs.4.K": 1e9, "cuffs.4.B": 1e7,
+                                               "cuffs.4.Fmax": 1e6}])
     assert batch.status[0] == 0 and batch.status[1] != 0
     assert np.isinf(batch.rms_eF[1]).all() and "joint" in batch.messages[1]
 

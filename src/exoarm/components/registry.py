@@ -97,7 +97,7 @@ def desired_force(name: str, **kw: Any) -> Callable[[Callable], Any]:
 
 
 def force_sensor(name: str, **kw: Any) -> Callable[[Callable], Any]:
-    """A force sensor: ``law(F_H, F_d, *params) -> F_ms`` (N), per cuff."""
+    """A force sensor: ``law(s: SensorSignals, *params) -> F_ms`` (N), per cuff."""
     return component("force_sensor", name, **kw)
 
 

@@ -160,6 +160,9 @@ class Evaluator:
                 finish(chunk, _simulate(self.model, [self.overrides(points[i]) for i in chunk]))
             return out  # type: ignore[return-value]
         if self._pool is None:
+            from exoarm.simulation.simulate import prepare_batches
+
+            prepare_batches(self.model)  # compiled once here, loaded by every worker
             self._pool = cf.ProcessPoolExecutor(
                 max_workers=self.workers, mp_context=mp.get_context("spawn"),
                 initializer=_init_worker, initargs=(self.model,))

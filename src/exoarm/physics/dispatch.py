@@ -171,61 +171,27 @@ def _ov_arm_terms(sys, p, y, w, level):
     return lambda sys, p, y, w, level: fn(sys, p, y, w, level)
 
 
-def wearer_force(sys, p, c, j, s):
-    """F_H at cuff c (driven by joint j) from its :class:`CuffSignals`, N."""
+def _port(kind: str, doc: str) -> Any:
+    """The port to the equations of the chosen ``kind``: ``port(sys, p, j, c, s)`` calls
+    them with the signals s and the parameters of joint j and cuff c."""
+    def port(sys, p, j, c, s):
+        raise NotImplementedError("a port is called from compiled code only")
+
+    port.__name__ = port.__qualname__ = f"port_{kind}"
+    port.__doc__ = doc
+
+    @overload(port, jit_options=INLINE)
+    def _ov_port(sys, p, j, c, s):
+        call = _bound(sys, kind, ("s",))
+        if call is None:
+            return None
+        return lambda sys, p, j, c, s: call(p, j, c, s)
+
+    return port
 
 
-@overload(wearer_force, jit_options=INLINE)
-def _ov_wearer_force(sys, p, c, j, s):
-    call = _bound(sys, "human", ("s",))
-    if call is None:
-        return None
-    return lambda sys, p, c, j, s: call(p, j, c, s)
-
-
-def desired_force(sys, p, c, j, s):
-    """F_ds at cuff c (driven by joint j), N."""
-
-
-@overload(desired_force, jit_options=INLINE)
-def _ov_desired_force(sys, p, c, j, s):
-    call = _bound(sys, "desired_force", ("s",))
-    if call is None:
-        return None
-    return lambda sys, p, c, j, s: call(p, j, c, s)
-
-
-def sensor_force(sys, p, c, j, F_H, F_d):
-    """F_ms, the force sensor's reading at cuff c, from F_H and the disturbance F_d, N."""
-
-
-@overload(sensor_force, jit_options=INLINE)
-def _ov_sensor_force(sys, p, c, j, F_H, F_d):
-    call = _bound(sys, "force_sensor", ("F_H", "F_d"))
-    if call is None:
-        return None
-    return lambda sys, p, c, j, F_H, F_d: call(p, j, c, F_H, F_d)
-
-
-def intent(sys, p, j, s):
-    """(theta_ds, omega_ds) of joint j from its :class:`IntentSignals`."""
-
-
-@overload(intent, jit_options=INLINE)
-def _ov_intent(sys, p, j, s):
-    call = _bound(sys, "scenario", ("s",))
-    if call is None:
-        return None
-    return lambda sys, p, j, s: call(p, j, 0, s)
-
-
-def control_law(sys, p, j, s):
-    """u_C of joint j from its :class:`JointSignals`, N m."""
-
-
-@overload(control_law, jit_options=INLINE)
-def _ov_control_law(sys, p, j, s):
-    call = _bound(sys, "controller", ("s",))
-    if call is None:
-        return None
-    return lambda sys, p, j, s: call(p, j, 0, s)
+wearer_force = _port("human", "F_H (N) at cuff c, driven by joint j, from its CuffSignals.")
+desired_force = _port("desired_force", "F_ds (N) at cuff c from its CuffSignals.")
+sensor_force = _port("force_sensor", "F_ms (N), the reading at cuff c, from SensorSignals.")
+intent = _port("scenario", "(theta_ds, omega_ds) of joint j from its IntentSignals.")
+control_law = _port("controller", "u_C (N m) of joint j from its JointSignals.")

@@ -69,7 +69,7 @@ from exoarm.physics.kinematics import (
     point_on_link,
 )
 from exoarm.physics.motor import current_rate, current_torque, motor_torque, motor_voltage
-from exoarm.physics.signals import CuffSignals, IntentSignals, JointSignals
+from exoarm.physics.signals import CuffSignals, IntentSignals, JointSignals, SensorSignals
 from exoarm.physics.structure import cuff_joint, cuff_link, has_inductance, n_cuffs, n_joints
 
 
@@ -92,8 +92,8 @@ def outputs(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.n
     arm_terms(sys, p, y, w, level)
     zero = zero_like(w)
     for j in range(n):
-        th_ds, om_ds = intent(sys, p, j, IntentSignals(t, ld(p, THETA0 + j),
-                                                       ld(p, OMEGA0 + j)))
+        th_ds, om_ds = intent(sys, p, j, 0, IntentSignals(t, ld(p, THETA0 + j),
+                                                          ld(p, OMEGA0 + j)))
         st(w, W_INTENT + 2 * j, th_ds)
         st(w, W_INTENT + 2 * j + 1, om_ds)
         o = W_JNT + JNT_OUT * j
@@ -109,9 +109,9 @@ def outputs(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.n
         th, om = ld(y, jc), ld(y, n + jc)
         th_ds, om_ds = ld(w, W_INTENT + 2 * jc), ld(w, W_INTENT + 2 * jc + 1)
         s = CuffSignals(t, th, om, th_ds, om_ds, th_ds - th, om_ds - om, ld(w, W_G + jc))
-        F_H = wearer_force(sys, p, c, jc, s)
-        F_ds = desired_force(sys, p, c, jc, s)
-        F_ms = sensor_force(sys, p, c, jc, F_H, F_d)
+        F_H = wearer_force(sys, p, jc, c, s)
+        F_ds = desired_force(sys, p, jc, c, s)
+        F_ms = sensor_force(sys, p, jc, c, SensorSignals(F_H, F_d))
         e_F = F_ds - F_ms
         o = W_CUFF + CUFF_OUT * c
         st(w, o + CuffOut.F_H, F_H)
@@ -143,7 +143,7 @@ def outputs(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.n
         friction = ld(p, FRICTION + j) * omega
         s = JointSignals(t, th, omega, th_ds, om_ds, th_ds - th, om_ds - omega,
                          ld(w, W_G + j), friction, ld(w, o + Jnt.U_E), ld(w, o + Jnt.U_F))
-        u_C = select(active, control_law(sys, p, j, s), 0.0)
+        u_C = select(active, control_law(sys, p, j, 0, s), 0.0)
         U = select(active, motor_voltage(u_C, ld(p, STALL + j), ld(p, UMAX + j)), 0.0)
         static = select(powered, motor_torque(U, omega, ld(p, MOTOR_GAIN + j),
                                               ld(p, BACK_EMF + j)), 0.0)

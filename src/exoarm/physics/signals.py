@@ -26,6 +26,12 @@ Fields: ``t`` (s); ``theta``, ``omega`` the joint's angle (rad) and speed (rad/s
 theta_ds - theta, ``omega_err`` = omega_ds - omega; ``gravity`` G_j(theta), the gravity
 torque of the model's dynamics at that joint (N m)."""
 
+SensorSignals = namedtuple("SensorSignals", ["F_H", "F_d"])
+SensorSignals.__doc__ = """What a force sensor receives at a cuff.
+
+Fields: ``F_H`` the wearer's force there (N); ``F_d`` the measurement disturbance
+F_d(t) of ``[disturbance]`` (N). The sensor returns its reading F_ms (N)."""
+
 JointSignals = namedtuple("JointSignals", ["t", "theta", "omega", "theta_ds", "omega_ds",
                                            "theta_err", "omega_err", "gravity", "friction",
                                            "u_E", "u_F"])

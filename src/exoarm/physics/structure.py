@@ -107,131 +107,67 @@ def _pad(values: tuple[int, ...]) -> tuple[int, ...]:
     return values if values else (0,)
 
 
-def n_joints(sys, p):
-    """Number of joints n."""
+def _constant(name: str, doc: str, read: Any, value: Any) -> Any:
+    """``name(sys, p)``: ``value(structure)`` when the Choice fixes the structure, else
+    ``read(sys, p)`` from the packed vector."""
+    def accessor(sys, p):
+        raise NotImplementedError("a structure accessor is called from compiled code only")
+
+    accessor.__name__ = accessor.__qualname__ = name
+    accessor.__doc__ = doc
+
+    @overload(accessor, jit_options=INLINE)
+    def _ov_accessor(sys, p):
+        s = _known(sys)
+        if s is None:
+            return read
+        v = value(s)
+        return lambda sys, p: v
+
+    return accessor
 
 
-@overload(n_joints, jit_options=INLINE)
-def _ov_n_joints(sys, p):
-    s = _known(sys)
-    if s is None:
-        return lambda sys, p: ldi(p, N_JOINTS)
-    n = s.joints
-    return lambda sys, p: n
+def _indexed(name: str, doc: str, read: Any, values: Any) -> Any:
+    """``name(sys, p, i)``: entry i of ``values(structure)``, or ``read(sys, p, i)``."""
+    def accessor(sys, p, i):
+        raise NotImplementedError("a structure accessor is called from compiled code only")
+
+    accessor.__name__ = accessor.__qualname__ = name
+    accessor.__doc__ = doc
+
+    @overload(accessor, jit_options=INLINE)
+    def _ov_accessor(sys, p, i):
+        s = _known(sys)
+        if s is None:
+            return read
+        vs = _pad(values(s))
+        return lambda sys, p, i: vs[i]
+
+    return accessor
 
 
-def n_rows(sys, p):
-    """Number of D-H rows."""
-
-
-@overload(n_rows, jit_options=INLINE)
-def _ov_n_rows(sys, p):
-    s = _known(sys)
-    if s is None:
-        return lambda sys, p: ldi(p, N_ROWS)
-    n = len(s.rows)
-    return lambda sys, p: n
-
-
-def row_is_joint(sys, p, r):
-    """Whether D-H row r carries a joint."""
-
-
-@overload(row_is_joint, jit_options=INLINE)
-def _ov_row_is_joint(sys, p, r):
-    s = _known(sys)
-    if s is None:
-        return lambda sys, p, r: ldi(p, DH + DH_STRIDE * r + Dh.IS_JOINT) != 0
-    rows = _pad(s.rows)
-    return lambda sys, p, r: rows[r] != 0
-
-
-def n_cuffs(sys, p):
-    """Number of cuffs."""
-
-
-@overload(n_cuffs, jit_options=INLINE)
-def _ov_n_cuffs(sys, p):
-    s = _known(sys)
-    if s is None:
-        return lambda sys, p: ldi(p, N_CUFFS)
-    n = len(s.cuffs)
-    return lambda sys, p: n
-
-
-def cuff_link(sys, p, c):
-    """Link frame of cuff c, minus 1 (its link number - 1)."""
-
-
-@overload(cuff_link, jit_options=INLINE)
-def _ov_cuff_link(sys, p, c):
-    s = _known(sys)
-    if s is None:
-        return lambda sys, p, c: ldi(p, CUFFS + CUFF_STRIDE * c + Cuff.LINK)
-    links = _pad(tuple(k for k, _ in s.cuffs))
-    return lambda sys, p, c: links[c]
-
-
-def cuff_joint(sys, p, c):
-    """Joint (from 0) whose errors drive cuff c."""
-
-
-@overload(cuff_joint, jit_options=INLINE)
-def _ov_cuff_joint(sys, p, c):
-    s = _known(sys)
-    if s is None:
-        return lambda sys, p, c: ldi(p, CUFFS + CUFF_STRIDE * c + Cuff.JOINT)
-    joints = _pad(tuple(j for _, j in s.cuffs))
-    return lambda sys, p, c: joints[c]
-
-
-def n_masses(sys, p):
-    """Number of point masses."""
-
-
-@overload(n_masses, jit_options=INLINE)
-def _ov_n_masses(sys, p):
-    s = _known(sys)
-    if s is None:
-        return lambda sys, p: ldi(p, N_MASSES)
-    n = len(s.masses)
-    return lambda sys, p: n
-
-
-def mass_link(sys, p, b):
-    """Link frame of point mass b, minus 1."""
-
-
-@overload(mass_link, jit_options=INLINE)
-def _ov_mass_link(sys, p, b):
-    s = _known(sys)
-    if s is None:
-        return lambda sys, p, b: ldi(p, MASSES + MASS_STRIDE * b + Mass.LINK)
-    links = _pad(s.masses)
-    return lambda sys, p, b: links[b]
-
-
-def n_state(sys, p):
-    """Length of the state vector."""
-
-
-@overload(n_state, jit_options=INLINE)
-def _ov_n_state(sys, p):
-    s = _known(sys)
-    if s is None:
-        return lambda sys, p: ldi(p, N_STATE)
-    n = s.state
-    return lambda sys, p: n
-
-
-def has_inductance(sys, p):
-    """Whether the armature currents are states (some L_a > 0)."""
-
-
-@overload(has_inductance, jit_options=INLINE)
-def _ov_has_inductance(sys, p):
-    s = _known(sys)
-    if s is None:
-        return lambda sys, p: ldi(p, HAS_INDUCTANCE) != 0
-    yes = s.inductance
-    return lambda sys, p: yes
+n_joints = _constant("n_joints", "Number of joints n.",
+                     lambda sys, p: ldi(p, N_JOINTS), lambda s: s.joints)
+n_rows = _constant("n_rows", "Number of D-H rows.",
+                   lambda sys, p: ldi(p, N_ROWS), lambda s: len(s.rows))
+n_cuffs = _constant("n_cuffs", "Number of cuffs.",
+                    lambda sys, p: ldi(p, N_CUFFS), lambda s: len(s.cuffs))
+n_masses = _constant("n_masses", "Number of point masses.",
+                     lambda sys, p: ldi(p, N_MASSES), lambda s: len(s.masses))
+n_state = _constant("n_state", "Length of the state vector.",
+                    lambda sys, p: ldi(p, N_STATE), lambda s: s.state)
+has_inductance = _constant("has_inductance", "Whether the armature currents are states.",
+                           lambda sys, p: ldi(p, HAS_INDUCTANCE) != 0,
+                           lambda s: s.inductance)
+row_is_joint = _indexed("row_is_joint", "Whether D-H row r carries a joint.",
+                        lambda sys, p, r: ldi(p, DH + DH_STRIDE * r + Dh.IS_JOINT) != 0,
+                        lambda s: tuple(bool(r) for r in s.rows))
+cuff_link = _indexed("cuff_link", "Link frame of cuff c, minus 1.",
+                     lambda sys, p, c: ldi(p, CUFFS + CUFF_STRIDE * c + Cuff.LINK),
+                     lambda s: tuple(k for k, _ in s.cuffs))
+cuff_joint = _indexed("cuff_joint", "Joint (from 0) whose errors drive cuff c.",
+                      lambda sys, p, c: ldi(p, CUFFS + CUFF_STRIDE * c + Cuff.JOINT),
+                      lambda s: tuple(j for _, j in s.cuffs))
+mass_link = _indexed("mass_link", "Link frame of point mass b, minus 1.",
+                     lambda sys, p, b: ldi(p, MASSES + MASS_STRIDE * b + Mass.LINK),
+                     lambda s: s.masses)

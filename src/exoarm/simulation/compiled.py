@@ -13,15 +13,18 @@ from __future__ import annotations
 import json
 import sys
 import time
+from collections.abc import Sequence
 from typing import Any
 
 import numba
+from numba.core.errors import TypingError
 
 from exoarm._jit import CACHE_DIR
+from exoarm.errors import ModelError
 
 # Seconds on the 2-core machine the project is developed on, until measured here.
-_DEFAULT_SECONDS = {"single run": 15.0, "batch": 45.0, "scalar batch": 25.0,
-                    "output signals": 8.0, "ode": 8.0}
+_DEFAULT_SECONDS = {"single run": 20.0, "batch": 17.0, "one-run-per-thread": 15.0,
+                    "one-instant": 15.0, "output signals": 2.0, "ode": 5.0}
 _TIMES = CACHE_DIR / "compile_seconds.json"
 quiet = False
 """Set True to suppress the notices (tests, and callers with their own progress)."""
@@ -83,3 +86,57 @@ def prepare(dispatcher: Any, args: tuple, what: str) -> float:
         print(f"exoarm: compiled in {seconds:.1f} s (cached for later runs)", file=sys.stderr,
               flush=True)
     return seconds
+
+
+_SCALAR_ONLY: set[Any] = set()
+
+
+def _user_parts(sys_: Any) -> str:
+    """The user-defined components of a Choice (those with a version tag), for messages."""
+    parts = [f"{kind} {name!r}" for kind, name, tag in getattr(sys_, "parts", ()) if tag]
+    return ", ".join(parts) or "the components"
+
+
+_WRAPPERS = ("Failed in nopython", "No implementation of function", ">>>", "There are ",
+             "- Of which", "Overload in function", "With argument(s)", "Rejected as the",
+             "TypingError: Failed", "During:", "File ", "^", "<source", "raised from")
+
+
+def _first_line(exc: Exception) -> str:
+    """The compiler's own complaint inside Numba's nested report, with its place."""
+    lines = [line.strip() for line in str(exc).splitlines()]
+    for i, line in enumerate(lines):
+        if line and not line.startswith(_WRAPPERS):
+            where = next((x.split(" at ", 1)[1] for x in lines[i + 1:]
+                          if x.startswith("During: typing of") and " at " in x), "")
+            return f"{line} ({where})" if where else line
+    return type(exc).__name__
+
+
+def prepare_any(dispatcher: Any, candidates: Sequence[tuple[tuple, str]]) -> tuple:
+    """Compile ``dispatcher`` for the first of ``candidates`` ((args, what), vector
+    modes first) that compiles, and return those args.
+
+    A component that does not compile for 4-lane vectors (it branches on a value, or
+    calls a function with no vector form) makes the vector modes fail to type; the next
+    candidate, one run or one instant at a time, is used instead, with a notice once
+    per combination. If none compiles, the components' code has an error: a
+    :class:`~exoarm.errors.ModelError` names them and the compiler's complaint.
+    """
+    error: Exception | None = None
+    sys_ = candidates[0][0][0]
+    for i, (args, what) in enumerate(candidates):
+        key = (sys_, dispatcher, tuple(numba.typeof(a) for a in args))
+        if key in _SCALAR_ONLY:
+            continue
+        try:
+            prepare(dispatcher, args, what)
+            return args
+        except TypingError as exc:
+            error = error or exc
+            _SCALAR_ONLY.add(key)
+            if i + 1 < len(candidates) and not quiet:
+                print(f"exoarm: not for 4-lane vectors: {_user_parts(sys_)} "
+                      f"({_first_line(exc)}); running {candidates[i + 1][1]} kernels "
+                      "instead (see exoarm.vec)", file=sys.stderr, flush=True)
+    raise ModelError(f"{_user_parts(sys_)}: does not compile: {_first_line(error)}")

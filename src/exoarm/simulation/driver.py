@@ -28,7 +28,7 @@ from numba.extending import overload
 
 from exoarm._jit import jit, jit_alloc, jit_call
 from exoarm._llvm import take_next
-from exoarm._simd import WIDTH, lanes, lget, lset, slots, splat
+from exoarm._simd import WIDTH, lanes, lget, lset, slots
 from exoarm.layout import (
     ATOL,
     BLOWUP,
@@ -206,7 +206,8 @@ def run_rows(sys, z, zs, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.n
     sys : Choice
         The system and method.
     z, zs : float or F64x4
-        Only their types matter: a float for one lane, a vector for 4.
+        Only their types matter: a float for one lane, a vector for 4 (from Python,
+        0.0 or :data:`exoarm._simd.VECTOR`).
     P : numpy.ndarray
         (rows, SIZE) packed parameters; all rows share one structure when lanes > 1.
     store, Yout
@@ -347,48 +348,13 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
                 busy += 1
 
 
-@jit_alloc
-def run_single(sys, P, store, Yout, acc, cnt, info, status, counter, Q):
-    """:func:`run_rows` with one lane, output samples 4 at a time."""
-    run_rows(sys, 0.0, splat(0.0), P, store, Yout, acc, cnt, info, status, counter, Q)
-
-
-@jit_alloc
-def run_scalar(sys, P, store, Yout, acc, cnt, info, status, counter, Q):
-    """:func:`run_rows` with one lane and one output sample at a time (for components
-    that do not compile for vectors)."""
-    run_rows(sys, 0.0, 0.0, P, store, Yout, acc, cnt, info, status, counter, Q)
-
-
 @numba.njit(cache=True, parallel=True, error_model="numpy")
-def batch_lanes(sys, P, acc, cnt, info, status, threads, Q):
-    """Every row of P, ``threads`` threads of 4 lanes each (nothing stored)."""
+def batch(sys, z, zs, P, acc, cnt, info, status, threads, Q):
+    """Every row of P (nothing stored): ``threads`` threads, each :func:`run_rows` with
+    lanes(z) lanes, taking the next row not yet taken until none is left."""
     B = P.shape[0]
-    n = max(1, min(threads, (B + WIDTH - 1) // WIDTH))
+    n = max(1, min(threads, (B + lanes(z) - 1) // lanes(z)))
     counter = np.zeros(1, dtype=np.int64)
     dummy = np.zeros((1, 1, 1))
     for _ in numba.prange(n):
-        run_rows(sys, splat(0.0), splat(0.0), P, False, dummy, acc, cnt, info, status,
-                 counter, Q)
-
-
-@numba.njit(cache=True, parallel=True, error_model="numpy")
-def batch_single(sys, P, acc, cnt, info, status, threads, Q):
-    """Every row of P, ``threads`` threads of one lane each (nothing stored)."""
-    B = P.shape[0]
-    n = max(1, min(threads, B))
-    counter = np.zeros(1, dtype=np.int64)
-    dummy = np.zeros((1, 1, 1))
-    for _ in numba.prange(n):
-        run_single(sys, P, False, dummy, acc, cnt, info, status, counter, Q)
-
-
-@numba.njit(cache=True, parallel=True, error_model="numpy")
-def batch_scalar(sys, P, acc, cnt, info, status, threads, Q):
-    """As :func:`batch_single`, one output sample at a time."""
-    B = P.shape[0]
-    n = max(1, min(threads, B))
-    counter = np.zeros(1, dtype=np.int64)
-    dummy = np.zeros((1, 1, 1))
-    for _ in numba.prange(n):
-        run_scalar(sys, P, False, dummy, acc, cnt, info, status, counter, Q)
+        run_rows(sys, z, zs, P, False, dummy, acc, cnt, info, status, counter, Q)

@@ -32,6 +32,7 @@ from exoarm import layout as L
 from exoarm.physics.dispatch import choice
 from exoarm.simulation import driver
 from exoarm.simulation.compiled import prepare
+from exoarm.simulation.result import SolverStats
 from exoarm.simulation.systems import register_ode
 from exoarm.simulation.tableau import tableau
 
@@ -46,28 +47,24 @@ class OdeSolution:
         Output times, s.
     y : numpy.ndarray
         (len(t), n) states.
-    nfev, naccept, nreject : int
-        Right-hand-side evaluations, accepted and rejected steps.
-    status : int
-        0 on success (codes of :mod:`exoarm.layout`).
-    message : str
-    wall_time : float
-        Seconds in the compiled integrator.
+    stats : SolverStats
+        Evaluations, steps, outcome and time; ``nfev``, ``naccept``, ``nreject`` and
+        ``status`` are also attributes of the solution.
     """
 
     t: np.ndarray
     y: np.ndarray
-    nfev: int
-    naccept: int
-    nreject: int
-    status: int
-    message: str
-    wall_time: float
+    stats: SolverStats
+
+    def __getattr__(self, name: str) -> Any:
+        if name in ("nfev", "naccept", "nreject", "status", "message", "wall_time"):
+            return getattr(object.__getattribute__(self, "stats"), name)
+        raise AttributeError(name)
 
     @property
     def success(self) -> bool:
         """Whether the final time was reached."""
-        return self.status == L.OK
+        return self.stats.status == L.OK
 
 
 def solve(f: Any, t_span: tuple[float, float], y0: Any, *, method: str = "dopri5",
@@ -129,14 +126,14 @@ def solve(f: Any, t_span: tuple[float, float], y0: Any, *, method: str = "dopri5
     cnt = np.zeros((1, L.CNT_SIZE), dtype=np.int64)
     info = np.zeros((1, 2))
     status = np.full(1, -1, dtype=np.int64)
-    args = (sys, p[None, :], True, Y, acc, cnt, info, status, np.zeros(1, dtype=np.int64),
-            np.zeros((0, 1)))
-    prepare(driver.run_scalar, args, "ode")
+    args = (sys, 0.0, 0.0, p[None, :], True, Y, acc, cnt, info, status,
+            np.zeros(1, dtype=np.int64), np.zeros((0, 1)))
+    prepare(driver.run_rows, args, "ode")
     start = time.perf_counter()
-    driver.run_scalar(*args)
+    driver.run_rows(*args)
     wall = time.perf_counter() - start
     st = int(status[0])
     message = L.STATUS_TEXT[st] + ("" if st == L.OK else f" at t = {info[0, 0]:.6g} s")
-    return OdeSolution(t=np.linspace(t0, t1, N + 1), y=Y[0], nfev=int(cnt[0, L.CNT_NFEV]),
-                       naccept=int(cnt[0, L.CNT_NACCEPT]), nreject=int(cnt[0, L.CNT_NREJECT]),
-                       status=st, message=message, wall_time=wall)
+    return OdeSolution(t=np.linspace(t0, t1, N + 1), y=Y[0], stats=SolverStats(
+        method=method, nfev=int(cnt[0, L.CNT_NFEV]), naccept=int(cnt[0, L.CNT_NACCEPT]),
+        nreject=int(cnt[0, L.CNT_NREJECT]), status=st, message=message, wall_time=wall))

@@ -144,15 +144,16 @@ class SimulationResult:
 
 
 def _grid_signals(result: SimulationResult) -> dict[str, np.ndarray]:
+    from exoarm._simd import VECTOR
     from exoarm.physics.pack import pack
     from exoarm.simulation.choice import loop_choice
-    from exoarm.simulation.compiled import prepare
+    from exoarm.simulation.compiled import prepare_any
     from exoarm.simulation.signals import (
         CUFF_SIGNALS,
         JOINT_SIGNALS,
         N_CUFF_SIGNALS,
         N_JOINT_SIGNALS,
-        signals_4,
+        signals,
     )
 
     p = pack(result.model)
@@ -163,10 +164,11 @@ def _grid_signals(result: SimulationResult) -> dict[str, np.ndarray]:
     rows = np.flatnonzero(np.all(np.isfinite(result.states), axis=1))
     O_ok = np.empty((rows.size, width))
     if rows.size:
-        args = (loop_choice(result.model), p, np.ascontiguousarray(result.t[rows]),
+        rest = (p, np.ascontiguousarray(result.t[rows]),
                 np.ascontiguousarray(result.states[rows]), O_ok)
-        prepare(signals_4, args, "output signals")
-        signals_4(*args)
+        sys = loop_choice(result.model, p)
+        signals(*prepare_any(signals, [((sys, VECTOR, *rest), "output signals"),
+                                       ((sys, 0.0, *rest), "one-instant")]))
     O[rows] = O_ok
     cuff = O[:, :N_CUFF_SIGNALS * nc].reshape(N, nc, N_CUFF_SIGNALS)
     jnt = O[:, N_CUFF_SIGNALS * nc:].reshape(N, n, N_JOINT_SIGNALS)
@@ -199,6 +201,9 @@ class BatchResult:
         Seconds for the whole batch in the compiled kernel.
     metrics : list of Metrics
         The full metrics of each run.
+    lanes : bool
+        Whether the runs went 4 at a time through SIMD lanes (their numbers are the
+        same either way).
     """
 
     overrides: list[dict[str, Any]]
@@ -212,6 +217,7 @@ class BatchResult:
     nfev: np.ndarray
     wall_time: float
     metrics: list[Metrics] = field(repr=False, default_factory=list)
+    lanes: bool = False
 
     def __len__(self) -> int:
         return len(self.overrides)

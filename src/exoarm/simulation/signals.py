@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from exoarm._jit import jit_alloc
-from exoarm._simd import lanes, ld, lget, lset, slots, splat
+from exoarm._simd import lanes, ld, lget, lset, slots
 from exoarm.layout import (
     CUFF_OUT,
     JNT_OUT,
@@ -32,7 +32,10 @@ N_JOINT_SIGNALS = len(JOINT_SIGNALS)
 
 
 @jit_alloc
-def _signals(sys, zs, p: np.ndarray, t: np.ndarray, Y: np.ndarray, O: np.ndarray) -> None:
+def signals(sys, zs, p: np.ndarray, t: np.ndarray, Y: np.ndarray, O: np.ndarray) -> None:
+    """Every output signal at the stored states Y (rows at times t, s) into O: per cuff
+    F_H, F_ds, F_ms, e_F (N), then per joint u_H, u_E, u_C (N m), U_s (V), u_M (N m),
+    theta_ds (rad), omega_ds (rad/s); lanes(zs) instants at a time."""
     width = lanes(zs)
     ny = Y.shape[1]
     W, SY, SDY, T = slots(zs, W_SIZE), slots(zs, ny), slots(zs, MAX_STATE), slots(zs, 2)
@@ -59,15 +62,3 @@ def _signals(sys, zs, p: np.ndarray, t: np.ndarray, Y: np.ndarray, O: np.ndarray
                 O[start + m, col] = lget(W, W_INTENT + 2 * j, m)
                 O[start + m, col + 1] = lget(W, W_INTENT + 2 * j + 1, m)
                 col += 2
-
-
-@jit_alloc
-def signals_4(sys, p, t, Y, O):
-    """Outputs at the stored states, 4 instants at a time."""
-    _signals(sys, splat(0.0), p, t, Y, O)
-
-
-@jit_alloc
-def signals_1(sys, p, t, Y, O):
-    """Outputs at the stored states, one instant at a time."""
-    _signals(sys, 0.0, p, t, Y, O)

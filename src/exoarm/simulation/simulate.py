@@ -11,6 +11,7 @@ import numba
 import numpy as np
 
 from exoarm import layout as L
+from exoarm._simd import VECTOR
 from exoarm.errors import ModelError, SimulationError
 from exoarm.metrics import Metrics, failed_metrics, metrics_from_sums
 from exoarm.model.params import Model
@@ -18,7 +19,7 @@ from exoarm.physics.dispatch import Choice
 from exoarm.physics.pack import pack, pack_batch
 from exoarm.simulation import driver
 from exoarm.simulation.choice import inertia_angles, loop_choice, loop_choice_names
-from exoarm.simulation.compiled import prepare
+from exoarm.simulation.compiled import prepare_any
 from exoarm.simulation.result import BatchResult, SimulationResult, SolverStats
 
 
@@ -76,11 +77,15 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
     cnt = np.zeros((1, L.CNT_SIZE), dtype=np.int64)
     info = np.zeros((1, 2))
     status = np.full(1, -1, dtype=np.int64)
-    args = (loop_choice(model, P[0]), P, True, Y, acc, cnt, info, status,
-            np.zeros(1, dtype=np.int64), inertia_angles(model.n_joints))
-    compile_time = prepare(driver.run_single, args, "single run")
+    rest = (P, True, Y, acc, cnt, info, status, np.zeros(1, dtype=np.int64),
+            inertia_angles(model.n_joints))
+    sys = loop_choice(model, P[0])
     t0 = time.perf_counter()
-    driver.run_single(*args)
+    args = prepare_any(driver.run_rows, [((sys, 0.0, VECTOR, *rest), "single run"),
+                                         ((sys, 0.0, 0.0, *rest), "one-instant")])
+    compile_time = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    driver.run_rows(*args)
     wall = time.perf_counter() - t0
     st = int(status[0])
     message = _message(model, st, info[0])
@@ -159,19 +164,23 @@ def simulate_batch(model: Model,
     groups = _groups(model, rows, P)
     Q = inertia_angles(n)
     wall = 0.0
+    in_lanes = True
     for sys, idx in groups:
         Pg = np.ascontiguousarray(P[idx])
         out = (np.zeros((len(idx), L.ACC_SIZE)), np.zeros((len(idx), L.CNT_SIZE), np.int64),
                np.zeros((len(idx), 2)), np.full(len(idx), -1, dtype=np.int64))
-        use_lanes = lanes and len(idx) > threads
-        kernel = driver.batch_lanes if use_lanes else driver.batch_single
-        args = (sys, Pg, *out, threads, Q)
-        prepare(kernel, args, "batch" if use_lanes else "single run")
+        rest = (Pg, *out, threads, Q)
+        candidates = [((sys, 0.0, VECTOR, *rest), "one-run-per-thread"),
+                      ((sys, 0.0, 0.0, *rest), "one-instant")]
+        if lanes and len(idx) > threads:
+            candidates.insert(0, ((sys, VECTOR, VECTOR, *rest), "batch"))
+        args = prepare_any(driver.batch, candidates)
+        in_lanes = in_lanes and args[1] is VECTOR
         previous = numba.get_num_threads()
         numba.set_num_threads(threads)
         try:
             t0 = time.perf_counter()
-            kernel(*args)
+            driver.batch(*args)
             wall += time.perf_counter() - t0
         finally:
             numba.set_num_threads(previous)
@@ -188,7 +197,22 @@ def simulate_batch(model: Model,
         peak_error=np.array([m.peak_error for m in mets]),
         status=status, messages=[_message(models[b], int(status[b]), info[b])
                                  for b in range(B)],
-        nfev=cnt[:, L.CNT_NFEV].copy(), wall_time=wall, metrics=mets)
+        nfev=cnt[:, L.CNT_NFEV].copy(), wall_time=wall, metrics=mets, lanes=in_lanes)
+
+
+def prepare_batches(model: Model) -> None:
+    """Compile (or load) the batch kernels ``simulate_batch`` needs for this model, in
+    lanes and one run per thread, without running them: for a parent process whose
+    workers would otherwise each compile the same kernels at once."""
+    P = pack(model)[None, :]
+    rest = (P, np.zeros((1, L.ACC_SIZE)), np.zeros((1, L.CNT_SIZE), np.int64),
+            np.zeros((1, 2)), np.zeros(1, np.int64), 1, inertia_angles(model.n_joints))
+    sys = loop_choice(model, P[0])
+    prepare_any(driver.batch, [((sys, VECTOR, VECTOR, *rest), "batch"),
+                               ((sys, 0.0, VECTOR, *rest), "one-run-per-thread"),
+                               ((sys, 0.0, 0.0, *rest), "one-instant")])
+    prepare_any(driver.batch, [((sys, 0.0, VECTOR, *rest), "one-run-per-thread"),
+                               ((sys, 0.0, 0.0, *rest), "one-instant")])
 
 
 def _changes_choice(row: Mapping[str, Any]) -> bool:

@@ -58,8 +58,21 @@ def register_ode(fn: Any) -> tuple[str, str]:
     return name, hashlib.sha256(text).hexdigest()[:12]
 
 
-def _system(sys: Any) -> str | None:
-    return sys.name_of("system") if isinstance(sys, ChoiceType) else None
+def _by_system(sys: Any, closed_loop: Any, ode: Any) -> Any:
+    """The implementation of a port for the Choice's system: ``closed_loop``, or
+    ``ode(fn)`` for the registered ODE function fn."""
+    if not isinstance(sys, ChoiceType):
+        return None
+    if sys.name_of("system") == "closed-loop":
+        return closed_loop
+    return ode(_ODES[sys.name_of("ode")])
+
+
+def _ode_rhs(fn: Any) -> Any:
+    def impl(sys, t, y, p, w, dy, stage2):
+        fn(t, y, dy)
+        return True
+    return impl
 
 
 def rhs(sys, t, y, p, w, dy, stage2):
@@ -68,17 +81,8 @@ def rhs(sys, t, y, p, w, dy, stage2):
 
 @overload(rhs, jit_options=INLINE)
 def _ov_rhs(sys, t, y, p, w, dy, stage2):
-    kind = _system(sys)
-    if kind == "closed-loop":
-        return lambda sys, t, y, p, w, dy, stage2: evaluate(sys, t, y, p, w, dy, stage2)
-    if kind is not None:
-        fn = _ODES[sys.name_of("ode")]
-
-        def impl(sys, t, y, p, w, dy, stage2):
-            fn(t, y, dy)
-            return True
-        return impl
-    return None
+    return _by_system(sys, lambda sys, t, y, p, w, dy, stage2: evaluate(sys, t, y, p, w, dy,
+                                                                        stage2), _ode_rhs)
 
 
 def observe(sys, t, y, p, w, dy, stage2):
@@ -87,12 +91,9 @@ def observe(sys, t, y, p, w, dy, stage2):
 
 @overload(observe, jit_options=INLINE)
 def _ov_observe(sys, t, y, p, w, dy, stage2):
-    kind = _system(sys)
-    if kind == "closed-loop":
-        return lambda sys, t, y, p, w, dy, stage2: forces(sys, t, y, p, w, dy, stage2)
-    if kind is not None:
-        return lambda sys, t, y, p, w, dy, stage2: None
-    return None
+    return _by_system(sys, lambda sys, t, y, p, w, dy, stage2: forces(sys, t, y, p, w, dy,
+                                                                      stage2),
+                      lambda fn: lambda sys, t, y, p, w, dy, stage2: None)
 
 
 def record(sys, w, y, p, acc, m, refined):
@@ -102,13 +103,8 @@ def record(sys, w, y, p, acc, m, refined):
 
 @overload(record, jit_options=INLINE)
 def _ov_record(sys, w, y, p, acc, m, refined):
-    kind = _system(sys)
-    if kind == "closed-loop":
-        return lambda sys, w, y, p, acc, m, refined: _record_loop(sys, w, y, p, acc, m,
-                                                                  refined)
-    if kind is not None:
-        return lambda sys, w, y, p, acc, m, refined: None
-    return None
+    return _by_system(sys, lambda sys, w, y, p, acc, m, refined: _record_loop(
+        sys, w, y, p, acc, m, refined), lambda fn: lambda sys, w, y, p, acc, m, refined: None)
 
 
 @jit
@@ -136,12 +132,8 @@ def start_check(sys, p, w, y, dy, Q):
 
 @overload(start_check, jit_options=INLINE)
 def _ov_start_check(sys, p, w, y, dy, Q):
-    kind = _system(sys)
-    if kind == "closed-loop":
-        return lambda sys, p, w, y, dy, Q: _inertia_check(sys, p, w, y, dy, Q)
-    if kind is not None:
-        return lambda sys, p, w, y, dy, Q: -1
-    return None
+    return _by_system(sys, lambda sys, p, w, y, dy, Q: _inertia_check(sys, p, w, y, dy, Q),
+                      lambda fn: lambda sys, p, w, y, dy, Q: -1)
 
 
 @jit

@@ -9,6 +9,6 @@ from exoarm.components.registry import Param, force_sensor
     Param("P1", "", "weight of the disturbance F_d in the reading", symbol="P1, Eq. 10"),
     Param("P2", "", "weight of the wearer's force F_H in the reading", symbol="P2, Eq. 10"),
 ])
-def paper(F_H, F_d, P1, P2):
+def paper(s, P1, P2):
     """F_ms = P1 F_d + P2 F_H, Eq. (10), N."""
-    return P1 * F_d + P2 * F_H
+    return P1 * s.F_d + P2 * s.F_H
