@@ -151,6 +151,35 @@ def _caller(k: Kernel, args: tuple[str, ...]) -> Any:
     return k.callers[args]
 
 
+def reads(fn: Any, name: str, _seen: set | None = None) -> bool:
+    """Whether a component's function reads signal ``name`` (``s.<name>``), in its own
+    code or in a compiled function it calls."""
+    py = getattr(fn, "py_func", fn)
+    seen = _seen if _seen is not None else set()
+    if id(py) in seen or not hasattr(py, "__code__"):
+        return False
+    seen.add(id(py))
+    code = py.__code__
+    if name in code.co_names:
+        return True
+    glob = getattr(py, "__globals__", {})
+    return any(reads(glob[n], name, seen) for n in code.co_names
+               if hasattr(glob.get(n), "py_func"))
+
+
+def uses(sys, name):
+    """Whether the chosen controller reads the joint signal ``name`` (a string
+    constant): the loop maps the cuff forces to the joints only for what it reads."""
+
+
+@overload(uses, jit_options=INLINE, prefer_literal=True)
+def _ov_uses(sys, name):
+    if not isinstance(sys, ChoiceType) or not isinstance(name, types.StringLiteral):
+        return None
+    needed = reads(kernel("controller", sys.name_of("controller")).fn, name.literal_value)
+    return lambda sys, name: needed
+
+
 def _bound(sys: Any, kind: str, args: tuple[str, ...]) -> Any:
     if not isinstance(sys, ChoiceType):
         return None

@@ -59,6 +59,7 @@ from exoarm.physics.dispatch import (
     desired_force,
     intent,
     sensor_force,
+    uses,
     wearer_force,
 )
 from exoarm.physics.disturbance import disturbance
@@ -84,7 +85,9 @@ def outputs(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.n
 
     ``FORCES``: the cuff forces only (Eq. 5, 6, 8 to 10), what the metrics need.
     ``OUTPUTS``: also the joint torques (Eq. 7, 11 to 16). ``FULL``: also M, C and the
-    generalized force ``u_M + u_H - C - G - F`` (``Jnt.TAU``) that Eq. (3) needs.
+    generalized force ``u_M + u_H - C - G - F`` (``Jnt.TAU``) that Eq. (3) needs; the
+    cuff force errors and forces are mapped to the joints (``u_E``, ``u_F``) only if
+    the controller reads them.
     dI_a/dt, if any, goes into dy.
     """
     n = n_joints(sys, p)
@@ -128,8 +131,10 @@ def outputs(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.n
             lever = cx * dx + cy * dy_ + cz * dz
             o = W_JNT + JNT_OUT * j
             st(w, o + Jnt.U_H, ld(w, o + Jnt.U_H) + F_H * lever)
-            st(w, o + Jnt.U_E, ld(w, o + Jnt.U_E) + e_F * lever)
-            st(w, o + Jnt.U_F, ld(w, o + Jnt.U_F) + F_ms * lever)
+            if level == OUTPUTS or uses(sys, "u_E"):
+                st(w, o + Jnt.U_E, ld(w, o + Jnt.U_E) + e_F * lever)
+            if level == OUTPUTS or uses(sys, "u_F"):
+                st(w, o + Jnt.U_F, ld(w, o + Jnt.U_F) + F_ms * lever)
 
     if level == FORCES:
         return

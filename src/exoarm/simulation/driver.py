@@ -122,7 +122,7 @@ def _start_segment(sys, p: np.ndarray, l: int, t0: float, t1: float, stage2: boo
 def _start_row(sys, P: np.ndarray, b: int, l: int, PL: np.ndarray, LS: np.ndarray,
                Y: np.ndarray, K: np.ndarray, V: np.ndarray, w1: np.ndarray, y1: np.ndarray,
                k1: np.ndarray, SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray,
-               G: np.ndarray, BW: np.ndarray, kidx: np.ndarray, acc: np.ndarray,
+               G: np.ndarray, acc: np.ndarray,
                cnt: np.ndarray, info: np.ndarray, store: bool, Yout: np.ndarray,
                Q: np.ndarray) -> int:
     """Load row b into lane l: parameters, the check before the start, initial state,
@@ -139,7 +139,7 @@ def _start_row(sys, P: np.ndarray, b: int, l: int, PL: np.ndarray, LS: np.ndarra
         lset(Y, i, l, p[Y0 + i])
     t0, t_sw, t_end = p[T_START], p[T_SWITCH], p[T_FINAL]
     LS[l, ROW] = b
-    emit_start(sys, l, t0, Y, K, p, SW, SY, SDY, G, BW, kidx, t_sw <= t0, acc, store, Yout)
+    emit_start(sys, l, t0, Y, K, p, SW, SY, SDY, G, t_sw <= t0, acc, store, Yout)
     cnt[CNT_NFEV] += 1
     cnt[CNT_NEXT] = 1
     if t_sw > t0:
@@ -150,15 +150,15 @@ def _start_row(sys, P: np.ndarray, b: int, l: int, PL: np.ndarray, LS: np.ndarra
 @jit
 def _refill(sys, P: np.ndarray, l: int, PL: np.ndarray, LS: np.ndarray, Y: np.ndarray,
             K: np.ndarray, V: np.ndarray, w1: np.ndarray, y1: np.ndarray, k1: np.ndarray,
-            SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray, G: np.ndarray, BW: np.ndarray,
-            kidx: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
+            SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray, G: np.ndarray,
+            acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
             status: np.ndarray, store: bool, Yout: np.ndarray, Q: np.ndarray,
             counter: np.ndarray) -> bool:
     """Give lane l the next row not yet taken; False if none is left."""
     LS[l, ROW] = -1.0
     b = take_next(counter)
     while b < P.shape[0]:
-        st = _start_row(sys, P, b, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, BW, kidx,
+        st = _start_row(sys, P, b, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G,
                         acc[b], cnt[b], info[b], store, Yout[b if store else 0], Q)
         if st == OK:
             return True
@@ -225,7 +225,7 @@ def run_rows(sys, z, zs, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.n
           slots(z, SIZE), slots(z, W_SIZE), slots(z, ny), slots(z, ny), slots(z, ny),
           stage_slots(z, NK, ny), slots(z, NV), np.zeros((nl, NLS)), np.zeros(W_SIZE),
           np.zeros(ny), np.zeros(ny), slots(zs, W_SIZE), slots(zs, ny), slots(zs, MAX_STATE),
-          slots(zs, NG), slots(zs, NK), np.zeros(lanes(zs), dtype=np.int64))
+          slots(zs, NG))
 
 
 @jit_call
@@ -234,7 +234,7 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
           Q: np.ndarray, PL: np.ndarray, Wk: np.ndarray, Y: np.ndarray, Ytmp: np.ndarray,
           Ynew: np.ndarray, K: np.ndarray, V: np.ndarray, LS: np.ndarray, w1: np.ndarray,
           y1: np.ndarray, k1: np.ndarray, SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray,
-          G: np.ndarray, BW: np.ndarray, kidx: np.ndarray) -> None:
+          G: np.ndarray) -> None:
     """The integration loop of :func:`run_rows` over the arrays it allocated (compiled
     without reference counting: views of these arrays cost nothing)."""
     _, _, _, _, _, _, s, pw, floor, _ = method_arrays(sys)
@@ -242,7 +242,7 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
     ny = y1.shape[0]
     busy = 0
     for l in range(nl):
-        if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, BW, kidx, acc, cnt,
+        if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, acc, cnt,
                    info, status, store, Yout, Q, counter):
             busy += 1
     if busy == 0:
@@ -316,7 +316,7 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
                     ended = BLOWUP
                 else:
                     cnt[b, CNT_NEXT] = emit(sys, l, t, h, tnew, Y, K, Ynew, p, SW, SY, SDY,
-                                            G, BW, kidx, LS[l, STAGE] != 0.0, acc[b],
+                                            G, LS[l, STAGE] != 0.0, acc[b],
                                             cnt[b, CNT_NEXT], store, Yout[b if store else 0])
                     if adaptive:
                         if LS[l, NOFAILED] != 0.0:
@@ -343,7 +343,7 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
                 continue
             status[b] = ended
             busy -= 1
-            if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, BW, kidx, acc,
+            if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, acc,
                        cnt, info, status, store, Yout, Q, counter):
                 busy += 1
 

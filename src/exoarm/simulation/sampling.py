@@ -21,9 +21,10 @@ from exoarm.simulation.rk import dense_sum, dense_weights
 from exoarm.simulation.systems import observe, record
 from exoarm.simulation.tableau import method_arrays
 
-# rows of the group array: time (s), theta of the dense output, 1.0 at the step's end
-G_TIME, G_THETA, G_END = 0, 1, 2
-NG = 3
+# rows of the group array: time (s), theta of the dense output, 1.0 at the step's end,
+# 1.0 for one of ode45's own output points (else a grid sample), the grid index
+G_TIME, G_THETA, G_END, G_REFINED, G_INDEX = 0, 1, 2, 3, 4
+NG = 5
 
 
 @jit
@@ -39,15 +40,15 @@ def grid_time(p: np.ndarray, k: int, N: int) -> float:
     return t0 + (p[T_FINAL] - t0) * k / N
 
 
-@jit_call
+@jit
 def _group(sys, G: np.ndarray, count: int, l: int, h: float, Y: np.ndarray, K: np.ndarray,
            Ynew: np.ndarray, p: np.ndarray, SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray,
-           BW: np.ndarray, stage2: bool, acc: np.ndarray, refined: bool, store: bool,
-           Yout: np.ndarray, kidx: np.ndarray) -> None:
-    """Outputs of lane l's run at the ``count`` times in G, into the sums (and Yout)."""
+           stage2: bool, acc: np.ndarray, store: bool, Yout: np.ndarray) -> None:
+    """Outputs of lane l's run at the ``count`` instants in G, into the sums in time
+    order (and the grid samples' states into Yout, if ``store``)."""
     dense = method_arrays(sys)[9]
     width = lanes(ld(G, 0))
-    for m in range(count, width):  # fill unused lanes with the last time, ignored
+    for m in range(count, width):  # fill unused lanes with the last instant, ignored
         for r in range(NG):
             lset(G, r, m, lget(G, r, count - 1))
     at_end = ld(G, G_END) != 0.0
@@ -62,70 +63,70 @@ def _group(sys, G: np.ndarray, count: int, l: int, h: float, Y: np.ndarray, K: n
             st(SY, i, lget(Ynew, i, l))
     observe(sys, ld(G, G_TIME), SY, p, SW, SDY, stage2)
     for m in range(count):
+        refined = lget(G, G_REFINED, m) != 0.0
         record(sys, SW, SY, p, acc, m, refined)
-        if store:
+        if store and not refined:
+            k = int(lget(G, G_INDEX, m))
             for i in range(ny):
-                Yout[kidx[m], i] = lget(SY, i, m)
+                Yout[k, i] = lget(SY, i, m)
 
 
 @jit
+def _put(G: np.ndarray, m: int, t: float, theta: float, end: bool, refined: bool,
+         k: int) -> None:
+    lset(G, G_TIME, m, t)
+    lset(G, G_THETA, m, theta)
+    lset(G, G_END, m, 1.0 if end else 0.0)
+    lset(G, G_REFINED, m, 1.0 if refined else 0.0)
+    lset(G, G_INDEX, m, float(k))
+
+
+@jit_call
 def emit(sys, l: int, t: float, h: float, tnew: float, Y: np.ndarray, K: np.ndarray,
          Ynew: np.ndarray, p: np.ndarray, SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray,
-         G: np.ndarray, BW: np.ndarray, kidx: np.ndarray, stage2: bool, acc: np.ndarray,
-         cnt_next: int, store: bool, Yout: np.ndarray) -> int:
+         G: np.ndarray, stage2: bool, acc: np.ndarray, cnt_next: int, store: bool,
+         Yout: np.ndarray) -> int:
     """Sample lane l's step from t to tnew (s), step h: the grid times from index
-    ``cnt_next`` up to tnew, then ``solver.refine`` points of the step. Returns the
-    next grid index."""
+    ``cnt_next`` up to tnew, then ``solver.refine`` points of the step, up to 4 at a
+    time. Returns the next grid index."""
     width = lanes(ld(G, 0))
     N = grid_size(p)
     tol = 1e-12 * max(1.0, abs(tnew))
-    k = cnt_next
-    m = 0
-    while k <= N:
-        tk = grid_time(p, k, N)
-        if tk > tnew + tol:
-            break
-        lset(G, G_TIME, m, tk)
-        lset(G, G_THETA, m, (tk - t) / h)
-        lset(G, G_END, m, 1.0 if abs(tk - tnew) <= tol else 0.0)
-        kidx[m] = k
-        m += 1
-        k += 1
-        if m == width:
-            _group(sys, G, m, l, h, Y, K, Ynew, p, SW, SY, SDY, BW, stage2, acc, False,
-                   store, Yout, kidx)
-            m = 0
-    if m > 0:
-        _group(sys, G, m, l, h, Y, K, Ynew, p, SW, SY, SDY, BW, stage2, acc, False, store,
-               Yout, kidx)
     refine = int(p[REFINE])
-    if refine > 0:
+    k, r = cnt_next, 1
+    while True:
         m = 0
-        for r in range(1, refine + 1):
-            last = r == refine
-            lset(G, G_TIME, m, tnew if last else t + h * r / refine)
-            lset(G, G_THETA, m, r / refine)
-            lset(G, G_END, m, 1.0 if last else 0.0)
+        while m < width:
+            if k <= N and grid_time(p, k, N) <= tnew + tol:  # the grid first
+                tk = grid_time(p, k, N)
+                _put(G, m, tk, (tk - t) / h, abs(tk - tnew) <= tol, False, k)
+                k += 1
+            elif r <= refine:  # then ode45's own points of the step
+                last = r == refine
+                _put(G, m, tnew if last else t + h * r / refine, r / refine, last, True, -1)
+                r += 1
+            else:
+                break
             m += 1
-            if m == width or last:
-                _group(sys, G, m, l, h, Y, K, Ynew, p, SW, SY, SDY, BW, stage2, acc, True,
-                       False, Yout, kidx)
-                m = 0
-    return k
+        if m == 0:
+            return k
+        _group(sys, G, m, l, h, Y, K, Ynew, p, SW, SY, SDY, stage2, acc, store, Yout)
 
 
-@jit
+@jit_call
 def emit_start(sys, l: int, t0: float, Y: np.ndarray, K: np.ndarray, p: np.ndarray,
                SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray, G: np.ndarray,
-               BW: np.ndarray, kidx: np.ndarray, stage2: bool, acc: np.ndarray, store: bool,
-               Yout: np.ndarray) -> None:
-    """The sample at the start time t0 of lane l's run (its state is Y's lane l)."""
-    lset(G, G_TIME, 0, t0)
-    lset(G, G_THETA, 0, 0.0)
-    lset(G, G_END, 0, 1.0)
-    kidx[0] = 0
-    _group(sys, G, 1, l, 0.0, Y, K, Y, p, SW, SY, SDY, BW, stage2, acc, False, store, Yout,
-           kidx)
+               stage2: bool, acc: np.ndarray, store: bool, Yout: np.ndarray) -> None:
+    """The sample at the start time t0 of lane l's run (its state is Y's lane l), and
+    with ``solver.refine`` one of ode45's points there."""
+    _put(G, 0, t0, 0.0, True, False, 0)
+    count = 1
     if int(p[REFINE]) > 0:
-        _group(sys, G, 1, l, 0.0, Y, K, Y, p, SW, SY, SDY, BW, stage2, acc, True, False, Yout,
-               kidx)
+        _put(G, 1, t0, 0.0, True, True, -1)
+        count = 2
+    while count > 0:  # one group, or two one at a time
+        n = min(count, lanes(ld(G, 0)))
+        _group(sys, G, n, l, 0.0, Y, K, Y, p, SW, SY, SDY, stage2, acc, store, Yout)
+        count -= n
+        if count > 0:
+            _put(G, 0, t0, 0.0, True, True, -1)
