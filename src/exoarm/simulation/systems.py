@@ -22,7 +22,7 @@ import numpy as np
 from numba.extending import overload
 
 from exoarm._jit import INLINE, jit
-from exoarm._simd import lane, ld
+from exoarm._simd import lget
 from exoarm.layout import (
     ACC_COUNT,
     ACC_FINAL_ERR,
@@ -112,12 +112,12 @@ def _record_loop(sys, w: np.ndarray, y: np.ndarray, p: np.ndarray, acc: np.ndarr
                  refined: bool) -> None:
     base = ACC_REF_SUM_EF2 if refined else ACC_SUM_EF2
     for c in range(n_cuffs(sys, p)):
-        acc[base + c] += lane(ld(w, W_CUFF + CUFF_OUT * c + CuffOut.E_F), m) ** 2
+        acc[base + c] += lget(w, W_CUFF + CUFF_OUT * c + CuffOut.E_F, m) ** 2
     acc[ACC_REF_COUNT if refined else ACC_COUNT] += 1.0
     if refined:
         return
     for j in range(n_joints(sys, p)):
-        e = lane(ld(w, W_INTENT + 2 * j), m) - lane(ld(y, j), m)
+        e = lget(w, W_INTENT + 2 * j, m) - lget(y, j, m)
         acc[ACC_FINAL_ERR + j] = e
         acc[ACC_SUM_TH2 + j] += e * e
         if abs(e) > acc[ACC_PEAK_ERR + j]:
