@@ -99,6 +99,15 @@ def jit(func: Callable) -> numba.core.registry.CPUDispatcher:
     return _kernel(func, inline=True)
 
 
+def jit_index(func: Callable) -> numba.core.registry.CPUDispatcher:
+    """As :func:`jit`, for a small accessor called with constant indices
+    (``rot(w, k, 0, 2)``): compiled once per argument type rather than once per
+    constant (the constants are folded after inlining all the same)."""
+    disp = _kernel(func, inline=True)
+    _unliteral_calls(disp)
+    return disp
+
+
 def jit_call(func: Callable) -> numba.core.registry.CPUDispatcher:
     """As :func:`jit`, but compiled as a function of its own, not inlined: for the
     right-hand side and the solver loops, which are called from several places (inlining

@@ -69,7 +69,7 @@ CUFF_STRIDE = len(Cuff)
 # Component parameter blocks: a scalar parameter takes one slot, a per-joint or per-cuff
 # parameter one slot per joint (cuff), MAX_JOINTS (MAX_CUFFS) in all.
 BLOCK_SIZE = {"controller": 64, "scenario": 64, "human": 64, "desired_force": 16,
-              "force_sensor": 16}
+              "force_sensor": 16, "dynamics": 16}
 
 
 def _offsets(sizes: list[tuple[str, int]]) -> tuple[dict[str, int], int]:

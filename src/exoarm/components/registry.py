@@ -48,7 +48,7 @@ def _tag(fn: Callable) -> str:
 
 def component(kind: str, name: str, *, params: Sequence[Param] = (),
               derived: Sequence[Param] = (),
-              derive: Callable[[Mapping[str, Any]], Mapping[str, Any]] | None = None,
+              derive: Callable[[Mapping[str, Any], Any], Mapping[str, Any]] | None = None,
               check: Callable[[Any], tuple[str, str] | None] | None = None,
               settings: Mapping[str, Any] | None = None,
               doc: str | None = None) -> Callable[[Callable], Any]:
@@ -108,6 +108,6 @@ def intent(name: str, **kw: Any) -> Callable[[Callable], Any]:
 
 
 def arm_dynamics(name: str, **kw: Any) -> Callable[[Callable], Any]:
-    """Arm dynamics: ``terms(p, y, w, level)`` fills G (and, by level, the link frames,
-    M and C) into the workspace; see :mod:`exoarm.components.dynamics`."""
+    """Arm dynamics: ``terms(sys, p, y, w, level, *derived)`` fills G (and, by level,
+    the link frames, M and C) into the workspace; see :mod:`exoarm.components.dynamics`."""
     return component("dynamics", name, **kw)

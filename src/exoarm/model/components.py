@@ -90,8 +90,8 @@ class ComponentSpec:
         Values computed from the parameters once per model (not in the file); the
         equations receive them after the parameters.
     derive : callable, optional
-        ``derive(values) -> {name: value}`` for :attr:`derived`; ``values`` maps each
-        parameter to its number (a tuple for per-joint and per-cuff ones).
+        ``derive(values, model) -> {name: value}`` for :attr:`derived`; ``values`` maps
+        each parameter to its number (a tuple for per-joint and per-cuff ones).
     check : callable, optional
         ``check(model) -> (field path, problem) or None``: a condition on the rest of
         the model that this type needs.
@@ -107,7 +107,7 @@ class ComponentSpec:
     doc: str
     params: tuple[Param, ...] = ()
     derived: tuple[Param, ...] = ()
-    derive: Callable[[Mapping[str, Any]], Mapping[str, Any]] | None = field(
+    derive: Callable[[Mapping[str, Any], Any], Mapping[str, Any]] | None = field(
         default=None, compare=False)
     check: Callable[[Any], tuple[str, str] | None] | None = field(default=None, compare=False)
     settings: Mapping[str, Any] = field(default_factory=dict, compare=False)

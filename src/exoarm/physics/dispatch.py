@@ -90,7 +90,7 @@ class Kernel:
     fn: Any                       # a Numba dispatcher
     spec: ComponentSpec
     tag: str = ""
-    callers: dict[tuple[str, ...], Any] = field(default_factory=dict)
+    callers: dict[tuple, Any] = field(default_factory=dict)
 
 
 _KERNELS: dict[tuple[str, str], Kernel] = {}
@@ -135,20 +135,23 @@ def block_layout(spec: ComponentSpec) -> tuple[tuple[str, int, str], ...]:
     return tuple(out)
 
 
-def _caller(k: Kernel, args: tuple[str, ...]) -> Any:
+def _caller(k: Kernel, args: tuple[str, ...], first: tuple[str, ...] = ()) -> Any:
     """A compiled ``call(p, j, c, *args)`` that reads the parameters of joint j and cuff c
-    from p and returns ``fn(*args, *parameters)``."""
-    if args not in k.callers:
+    from p and returns ``fn(*first, *args, *parameters)`` (``first``: names among
+    ``p`` and ``args`` that come before the signals, as ``sys, p`` for arm dynamics)."""
+    key = (args, first)
+    if key not in k.callers:
         base = BLOCK[k.kind]
         values = [f"ld(p, {base + off}" + {"scalar": ")", "joint": " + j)", "cuff": " + c)"}[per]
                   for _, off, per in block_layout(k.spec)]
         sig = ", ".join(args)
+        passed = [*first, *(a for a in args if a not in first)]
         src = (f"def call(p, j, c, {sig}):\n"
-               f"    return fn({', '.join([*args, *values])})\n")
+               f"    return fn({', '.join([*passed, *values])})\n")
         namespace = {"fn": k.fn, "ld": ld}
         exec(src, namespace)  # noqa: S102 (generated from the declaration, no user text)
-        k.callers[args] = jit_user(namespace["call"])
-    return k.callers[args]
+        k.callers[key] = jit_user(namespace["call"])
+    return k.callers[key]
 
 
 def reads(fn: Any, name: str, _seen: set | None = None) -> bool:
@@ -196,8 +199,9 @@ def arm_terms(sys, p, y, w, level):
 def _ov_arm_terms(sys, p, y, w, level):
     if not isinstance(sys, ChoiceType):
         return None
-    fn = kernel("dynamics", sys.name_of("dynamics")).fn
-    return lambda sys, p, y, w, level: fn(sys, p, y, w, level)
+    k = kernel("dynamics", sys.name_of("dynamics"))
+    call = _caller(k, ("sys", "y", "w", "level"), first=("sys", "p"))
+    return lambda sys, p, y, w, level: call(p, 0, 0, sys, y, w, level)
 
 
 def _port(kind: str, doc: str) -> Any:

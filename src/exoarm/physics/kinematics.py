@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from exoarm._jit import jit
+from exoarm._jit import jit, jit_index
 from exoarm._simd import ld, st, zero_like
 from exoarm.layout import DH, DH_STRIDE, W_CS, W_O, W_R, Dh
 from exoarm.physics.structure import n_rows, row_is_joint
@@ -26,13 +26,13 @@ def cross(ax: float, ay: float, az: float, bx: float, by: float, bz: float) -> t
     return (ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx)
 
 
-@jit
+@jit_index
 def rot(w: np.ndarray, k: int, i: int, j: int) -> float:
     """Entry (i, j) of the rotation of link frame k."""
     return ld(w, W_R + 9 * k + 3 * i + j)
 
 
-@jit
+@jit_index
 def origin(w: np.ndarray, k: int, i: int) -> float:
     """Component i of the origin of link frame k, m."""
     return ld(w, W_O + 3 * k + i)

@@ -32,7 +32,7 @@ def _selected(model: Model) -> list[tuple[str, Component, dict[str, Any]]]:
             ("desired_force", model.desired_force, model.desired_force.params),
             ("force_sensor", model.force_sensor, model.force_sensor.params),
             ("scenario", model.scenario.intent, model.scenario.intent.params),
-            ("human", model.human, human)]
+            ("human", model.human, human), ("dynamics", Component(model.variant), {})]
 
 
 def pack(model: Model) -> np.ndarray:
@@ -85,7 +85,7 @@ def pack(model: Model) -> np.ndarray:
         dis.amplitude, dis.frequency, dis.phase, dis.offset)
     for kind, comp, values in _selected(model):
         spec = components.lookup(kind, comp.type, model.name, kind)
-        derived = spec.derive(values) if spec.derive is not None else {}
+        derived = spec.derive(values, model) if spec.derive is not None else {}
         base = L.BLOCK[kind]
         for name, off, _per in block_layout(spec):
             value = values[name] if name in values else derived[name]

@@ -55,7 +55,7 @@ from exoarm.layout import (
 )
 from exoarm.physics.structure import n_state
 from exoarm.simulation import step_control as SC
-from exoarm.simulation.rk import NV, V_H, V_OK, V_STAGE2, V_T0, V_TNEW, attempt, lane_error
+from exoarm.simulation.rk import NV, V_ERR, V_H, V_OK, V_STAGE2, V_T0, V_TNEW, attempt
 from exoarm.simulation.sampling import NG, emit, emit_start, grid_size, grid_time
 from exoarm.simulation.systems import rhs, start_check
 from exoarm.simulation.tableau import method_arrays
@@ -282,8 +282,7 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
             ok = lget(V, V_OK, l) != 0.0
             err = 0.0
             if adaptive:
-                rtol = p[RTOL]
-                err = lane_error(sys, K, Y, Ynew, l, ny, p[ATOL] / rtol) * absh
+                err = lget(V, V_ERR, l) * absh
                 if not math.isfinite(err):
                     err = math.inf
             if adaptive and (err > p[RTOL] or not ok):

@@ -18,15 +18,24 @@ from typing import Any
 
 from numba.extending import overload
 
-from exoarm._jit import INLINE, jit_user
-from exoarm._simd import ld, lget, select, st
+from exoarm._jit import INLINE, jit, jit_user
+from exoarm._simd import ld, lget, select, st, zero_like
+from exoarm.layout import ATOL, RTOL
 from exoarm.physics.dispatch import ChoiceType
 from exoarm.simulation.systems import rhs
 from exoarm.simulation.tableau import Tableau, tableau
 
-# lane-vector slots of one attempt: start time, step, end time, stage, OK flag (s)
-V_T0, V_H, V_TNEW, V_STAGE2, V_OK = 0, 1, 2, 3, 4
-NV = 5
+# lane-vector slots of one attempt: start time, step, end time (s), stage, OK flag, the
+# error estimate per unit step (MATLAB's max norm)
+V_T0, V_H, V_TNEW, V_STAGE2, V_OK, V_ERR = 0, 1, 2, 3, 4, 5
+NV = 6
+
+
+@jit
+def bigger(a, b):
+    """Python's max(a, b) of a float, lane by lane for vectors: b where b > a, else a
+    (so a nan in b is passed over, as max does)."""
+    return select(b > a, b, a)
 
 
 def _sum(terms: list[tuple[float, str]]) -> str:
@@ -54,18 +63,16 @@ def _source(tab: Tableau) -> str:
     lines += ["    for i in range(ny):",
               f"        st(Ynew, i, ld(Y, i) + {_increment(tab.b, 'ld(K[{j}], i)')})",
               f"    ok = rhs(sys, ld(V, V_TNEW), Ynew, P, W, K[{s}], stage2)",
-              "    st(V, V_OK, select(ok, 1.0, 0.0))", ""]
-    lines += ["def lane_error(K, Y, Ynew, l, ny, threshold):",
-              "    err = 0.0",
-              "    for i in range(ny):"]
-    if tab.e is not None:
-        e = [(c, f"lget(K[{j}], i, l)") for j, c in enumerate(tab.e) if c != 0.0]
-        lines += [f"        e = {_sum(e)}",
-                  "        y, yn = lget(Y, i, l), lget(Ynew, i, l)",
-                  "        err = max(err, abs(e) / max(max(abs(y), abs(yn)), threshold))"]
-    else:
-        lines += ["        pass"]
-    lines += ["    return err", ""]
+              "    st(V, V_OK, select(ok, 1.0, 0.0))",
+              "    err = zero_like(Y)"]
+    if tab.e is not None:  # MATLAB's max norm, every lane at once
+        e = [(c, f"ld(K[{j}], i)") for j, c in enumerate(tab.e) if c != 0.0]
+        lines += ["    threshold = ld(P, ATOL) / ld(P, RTOL)",
+                  "    for i in range(ny):",
+                  f"        e = {_sum(e)}",
+                  "        y, yn = ld(Y, i), ld(Ynew, i)",
+                  "        err = bigger(err, abs(e) / bigger(bigger(abs(y), abs(yn)), threshold))"]
+    lines += ["    st(V, V_ERR, err)", ""]
     rows = [(j, row) for j, row in enumerate(tab.dense or ()) if any(c != 0.0 for c in row)]
     degree = max((len(row) for _, row in rows), default=1)
     lines += ["def weights(theta):", "    th1 = theta"]
@@ -83,14 +90,14 @@ def _source(tab: Tableau) -> str:
 
 
 def compile_method(tab: Tableau) -> dict[str, Any]:
-    """The compiled step of one method: ``attempt``, ``lane_error``, ``weights``,
-    ``dense`` (see :func:`attempt` and the sampler), from the template above."""
+    """The compiled step of one method: ``attempt``, ``weights``, ``dense`` (see
+    :func:`attempt` and the sampler), from the template above."""
     namespace = {"ld": ld, "lget": lget, "st": st, "select": select, "rhs": rhs,
+                 "zero_like": zero_like, "bigger": bigger, "ATOL": ATOL, "RTOL": RTOL,
                  "V_T0": V_T0, "V_H": V_H, "V_STAGE2": V_STAGE2, "V_TNEW": V_TNEW,
-                 "V_OK": V_OK}
+                 "V_OK": V_OK, "V_ERR": V_ERR}
     exec(_source(tab), namespace)  # noqa: S102 (generated from the tableau's numbers)
-    return {name: jit_user(namespace[name])
-            for name in ("attempt", "lane_error", "weights", "dense")}
+    return {name: jit_user(namespace[name]) for name in ("attempt", "weights", "dense")}
 
 
 _COMPILED: dict[str, dict[str, Any]] = {}
@@ -107,8 +114,10 @@ def _method(sys: Any, part: str) -> Any:
 
 def attempt(sys, Y, K, Ytmp, Ynew, P, W, V, ny):
     """One step attempt from (V[V_T0], Y) with step V[V_H]: the stages into K[1..s-1],
-    y_new into Ynew, f(V[V_TNEW], y_new) into K[s], and in V[V_OK] whether the system
-    accepted that last state (1.0) or not (0.0). K[0] holds f at the start."""
+    y_new into Ynew, f(V[V_TNEW], y_new) into K[s], in V[V_OK] whether the system
+    accepted that last state (1.0) or not (0.0), and in V[V_ERR] the error estimate
+    max_i |sum_j e_j K[j][i]| / max(|y_i|, |ynew_i|, atol/rtol) (0 for a method without
+    one). K[0] holds f at the start."""
 
 
 @overload(attempt, jit_options=INLINE)
@@ -117,19 +126,6 @@ def _ov_attempt(sys, Y, K, Ytmp, Ynew, P, W, V, ny):
     if fn is None:
         return None
     return lambda sys, Y, K, Ytmp, Ynew, P, W, V, ny: fn(sys, Y, K, Ytmp, Ynew, P, W, V, ny)
-
-
-def lane_error(sys, K, Y, Ynew, l, ny, threshold):
-    """max_i |sum_j e_j K[j][i]| / max(|y_i|, |ynew_i|, threshold) of lane l (the error
-    estimate per unit step, MATLAB's max norm)."""
-
-
-@overload(lane_error, jit_options=INLINE)
-def _ov_lane_error(sys, K, Y, Ynew, l, ny, threshold):
-    fn = _method(sys, "lane_error")
-    if fn is None:
-        return None
-    return lambda sys, K, Y, Ynew, l, ny, threshold: fn(K, Y, Ynew, l, ny, threshold)
 
 
 def dense_weights(sys, theta):

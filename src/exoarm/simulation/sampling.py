@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from exoarm._jit import jit, jit_call
+from exoarm._jit import jit, jit_call, jit_index
 from exoarm._simd import lanes, ld, lget, lset, select, st
 from exoarm.layout import DT, REFINE, T_FINAL, T_START
 from exoarm.simulation.rk import dense_sum, dense_weights
@@ -71,7 +71,7 @@ def _group(sys, G: np.ndarray, count: int, l: int, h: float, Y: np.ndarray, K: n
                 Yout[k, i] = lget(SY, i, m)
 
 
-@jit
+@jit_index
 def _put(G: np.ndarray, m: int, t: float, theta: float, end: bool, refined: bool,
          k: int) -> None:
     lset(G, G_TIME, m, t)
@@ -81,7 +81,7 @@ def _put(G: np.ndarray, m: int, t: float, theta: float, end: bool, refined: bool
     lset(G, G_INDEX, m, float(k))
 
 
-@jit_call
+@jit
 def emit(sys, l: int, t: float, h: float, tnew: float, Y: np.ndarray, K: np.ndarray,
          Ynew: np.ndarray, p: np.ndarray, SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray,
          G: np.ndarray, stage2: bool, acc: np.ndarray, cnt_next: int, store: bool,

@@ -7,19 +7,16 @@ Christoffel form of both, so only M differs between the two types.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from exoarm._jit import jit
 from exoarm._simd import ld, st, zero_like
-from exoarm.components.registry import arm_dynamics
+from exoarm.components.registry import Param, arm_dynamics
 from exoarm.layout import (
-    DH,
-    DH_STRIDE,
     FULL,
-    GRAVITY,
     LINK_INERTIA,
-    MASS_STRIDE,
-    MASSES,
     MAX_JOINTS,
     MOTOR_INERTIA,
     OUTPUTS,
@@ -27,30 +24,20 @@ from exoarm.layout import (
     W_CS,
     W_G,
     W_M,
-    Dh,
-    Mass,
 )
 from exoarm.physics.kinematics import link_frames
-from exoarm.physics.structure import mass_link, n_masses
 
 
-@jit
-def paper_parameters(sys, p: np.ndarray) -> tuple:
-    """(a2, a3, a4, m2, m3, m4, g) read from the packed vector: m, kg, m/s^2."""
-    a2 = ld(p, DH + DH_STRIDE * 1 + Dh.A)
-    a3 = ld(p, DH + DH_STRIDE * 2 + Dh.A)
-    a4 = ld(p, DH + DH_STRIDE * 3 + Dh.A)
-    m2 = m3 = m4 = zero_like(p)
-    for b in range(n_masses(sys, p)):
-        base = MASSES + MASS_STRIDE * b
-        link = mass_link(sys, p, b)
-        if link == 1:
-            m2 = m2 + ld(p, base + Mass.MASS)
-        elif link == 2:
-            m3 = m3 + ld(p, base + Mass.MASS)
-        elif link == 3:
-            m4 = m4 + ld(p, base + Mass.MASS)
-    return a2, a3, a4, m2, m3, m4, -ld(p, GRAVITY + 2)
+def _constants(values: dict, model: Any) -> dict[str, float]:
+    """a2, a3, a4 (m), m2, m3, m4 (kg) and g (m/s^2) of Eq. (20) to (22), once per model:
+    the lengths of D-H rows 2 to 4, the masses on links 2 to 4, -g_z."""
+    arm = model.arm
+    out = {"a2": arm.dh[1].a, "a3": arm.dh[2].a, "a4": arm.dh[3].a, "m2": 0.0, "m3": 0.0,
+           "m4": 0.0, "g": -arm.gravity[2]}
+    for m in arm.masses:
+        key = f"m{m.link}"
+        out[key] = out[key] + m.mass
+    return out
 
 
 @jit
@@ -58,9 +45,10 @@ def paper_formulas(k: tuple, c2: float, s2: float, c3: float, s3: float, c4: flo
                    s4: float, w1: float, w2: float, w3: float, w4: float) -> tuple:
     """Eq. (20) to (22) as a pure function of the joint cos/sin and speeds (rad/s).
 
-    ``k`` is :func:`paper_parameters`. Returns ``(G2, G3, G4, M11, M22, M33, M44, M23,
-    M24, M34, C1, C2, C3, C4)``: G (N m; G1 = 0), M's arm part (kg m^2, without the
-    link and motor inertias on the diagonal) and C (N m). A caller that needs G only
+    ``k`` is (a2, a3, a4, m2, m3, m4, g), the type's derived values. Returns
+    ``(G2, G3, G4, M11, M22, M33, M44, M23, M24, M34, C1, C2, C3, C4)``: G (N m;
+    G1 = 0), M's arm part (kg m^2, without the link and motor inertias on the
+    diagonal) and C (N m). A caller that needs G only
     leaves the rest unused, and the compiler drops it.
     """
     a2, a3, a4, m2, m3, m4, g = k
@@ -113,17 +101,28 @@ def _check(model) -> tuple[str, str] | None:
     return None
 
 
-@arm_dynamics("paper", check=_check)
-def terms(sys, p: np.ndarray, y: np.ndarray, w: np.ndarray, level: int) -> None:
+@arm_dynamics("paper", check=_check, derived=[
+    Param("a2", "m", "length of link 2 (D-H row 2)"),
+    Param("a3", "m", "length of link 3"),
+    Param("a4", "m", "length of link 4"),
+    Param("m2", "kg", "mass at the end of link 2"),
+    Param("m3", "kg", "mass at the end of link 3"),
+    Param("m4", "kg", "mass at the end of link 4"),
+    Param("g", "m/s^2", "gravitational acceleration along -z0"),
+], derive=_constants)
+def terms(sys, p: np.ndarray, y: np.ndarray, w: np.ndarray, level: int, a2: float,
+          a3: float, a4: float, m2: float, m3: float, m4: float, g: float) -> None:
     """Eq. (20) to (22) as printed (Nguyen et al. 2023): G (N m) always, the link frames
     from ``OUTPUTS`` (for the cuffs), M (kg m^2) and C (N m) at ``FULL``.
 
     Reads the joint cos/sin from the workspace and the joint speeds (rad/s) from
-    ``y[4:8]``; writes into the workspace.
+    ``y[4:8]``; writes into the workspace. The lengths, masses and g are the derived
+    values of this type (computed once per model).
     """
     if level >= OUTPUTS:  # closed form: frames are needed only for the cuff mapping
         link_frames(sys, p, w)
-    r = paper_formulas(paper_parameters(sys, p), ld(w, W_CS + 2), ld(w, W_CS + 3), ld(w, W_CS + 4),
+    k = (a2, a3, a4, m2, m3, m4, g)
+    r = paper_formulas(k, ld(w, W_CS + 2), ld(w, W_CS + 3), ld(w, W_CS + 4),
                        ld(w, W_CS + 5), ld(w, W_CS + 6), ld(w, W_CS + 7), ld(y, 4), ld(y, 5),
                        ld(y, 6), ld(y, 7))
     st(w, W_G, zero_like(w))

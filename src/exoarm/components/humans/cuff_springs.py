@@ -16,7 +16,7 @@ from exoarm.components.registry import Param, wearer
 from exoarm.physics.saturation import saturation
 
 
-def _derive(v: Mapping[str, Any]) -> dict[str, tuple[float, ...]]:
+def _derive(v: Mapping[str, Any], model: Any) -> dict[str, tuple[float, ...]]:
     """K l / Fmax and B l / Fmax of each cuff, once per model instead of per step."""
     return {"k_eta": tuple(k * lv / f for k, lv, f in zip(v["K"], v["lever"], v["Fmax"],
                                                           strict=True)),
