@@ -12,7 +12,8 @@ from exoarm import _jit
 def test_every_kernel_file_is_hashed():
     root = Path(_jit.__file__).parent
     users = {str(p.relative_to(root)) for p in root.rglob("*.py")
-             if re.search(r"^@(jit|jit_alloc|jit_call|numba\.njit|overload|intrinsic)\b",
+             if re.search(r"^@(jit|jit_alloc|jit_call|jit_index|jit_user|numba\.njit|overload|"
+                          r"intrinsic)\b",
                           p.read_text(), re.M)
              or re.search(r"^@(controller|wearer|desired_force|force_sensor|intent|arm_dynamics)\(",
                           p.read_text(), re.M)

@@ -5,6 +5,7 @@ figures and reports. Every public name is listed in ``__all__``.
 """
 
 from exoarm import components as _components  # noqa: F401 (registers the built-in types)
+from exoarm import vec
 from exoarm.components.registry import (
     Param,
     controller,
@@ -45,5 +46,6 @@ __all__ = [
     "shipped_models",
     "simulate",
     "simulate_batch",
+    "vec",
     "wearer",
 ]

@@ -9,8 +9,10 @@ for vectors: Numba specializes it on the argument type, and each operation is on
 instruction on 4 lanes, each lane rounding exactly as the scalar code does. Branches on
 values cannot be vectorized: use :func:`select` (comparisons give a mask, ``F64x4Mask``).
 
-Memory: :func:`load` and :func:`store` move 4 consecutive float64 of a 1-D array (lane
-l of slot s at index ``4 s + l``).
+Memory: a 2-D "slot array" of shape (slots, 4) holds slot s of lane l at ``[s, l]``;
+:func:`ld` and :func:`st` read and write a slot as a vector (and, for a 1-D array, as a
+float: the one-run form of the same code). :func:`load` and :func:`store` move 4
+consecutive float64 of a 1-D array.
 """
 
 from __future__ import annotations

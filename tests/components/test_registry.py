@@ -125,3 +125,80 @@ def test_names_and_files():
         exoarm.load_model("paper2023", {"model.components": ["no_such_law.py"]})
     with pytest.raises(exoarm.ModelError, match="unknown controller type 'joint-pid'"):
         exoarm.load_model("paper2023", {"controller.type": "joint-pid"})
+
+
+@exoarm.wearer("test-scaled-springs", params=[
+    exoarm.Param("gain", "", "scale of every cuff's force", default=1.0),
+    exoarm.Param("K", "N/m", "stiffness", per="cuff", check="nonnegative"),
+    exoarm.Param("B", "N s/m", "damping", per="cuff", check="nonnegative"),
+    exoarm.Param("Fmax", "N", "saturation", per="cuff", check="positive"),
+    exoarm.Param("lever", "m", "lever", per="cuff"),
+])
+def scaled_springs(s, gain, K, B, Fmax, lever):
+    """A wearer with a parameter of its own section besides the per-cuff ones."""
+    eta = (K * lever * s.theta_err + B * lever * s.omega_err) / Fmax
+    return gain * Fmax * eta / exoarm.vec.sqrt(1.0 + eta * eta)
+
+
+def test_a_users_wearer_keeps_its_parameters_through_the_model(paper):
+    m = paper.with_overrides({"human.type": "test-scaled-springs", "human.gain": 7.0})
+    assert m.human.gain == 7.0 and m.cuffs[0].K == 1.0e4  # the cuffs' K, B, ... kept
+    again = m.with_overrides({"controller.H1": 5.0}).with_overrides({"controller.H1": 101.0})
+    assert again == m and again.human.gain == 7.0
+    r = exoarm.simulate(m, overrides={"scenario.T": 0.2})
+    one = exoarm.simulate(m.with_overrides({"human.gain": 1.0}), overrides={"scenario.T": 0.2})
+    # at t = 0 both runs share the state, so the force is the gain times the other's
+    assert abs(one.F_H[0, 1]) > 1.0
+    assert r.F_H[0, 1] == pytest.approx(7.0 * one.F_H[0, 1], rel=1e-12)
+
+
+def test_a_file_of_the_users_types_can_be_retyped_by_overrides(tmp_path):
+    mapping = exoarm.load_model("paper2023").to_mapping()
+    mapping["model"]["components"] = [str(EXAMPLE)]
+    mapping["controller"] = {"type": "joint-pd", "Kp": 30.0, "Kd": 3.0}
+    path = tmp_path / "pd.toml"
+    path.write_text(_toml(mapping))
+    m = exoarm.load_model(path, {"controller.type": "hybrid", "controller.H1": 10.0,
+                                 "controller.H2": 20.0})
+    assert m.controller.params == {"H1": 10.0, "H2": 20.0}
+    assert exoarm.load_model(path).controller.type == "joint-pd"
+
+
+@exoarm.controller("test-unpacking-hybrid", params=[
+    exoarm.Param("H1", "", "force gain"), exoarm.Param("H2", "N m/rad", "position gain")])
+def unpacking_hybrid(s, H1, H2):
+    """The hybrid law, reading its signals by unpacking, not by name."""
+    t, th, om, th_ds, om_ds, th_err, om_err, grav, fric, u_E, u_F = s
+    return H1 * u_E + H2 * th_err
+
+
+def test_a_users_law_gets_every_signal_however_it_reads_them(paper):
+    model = paper.with_overrides({"scenario.T": 0.5})
+    ours = exoarm.simulate(model)
+    user = exoarm.simulate(model.with_overrides({"controller.type": "test-unpacking-hybrid",
+                                                 "controller.H1": 101.0,
+                                                 "controller.H2": 343.0}))
+    assert user.metrics == ours.metrics and user.stats.nfev == ours.stats.nfev
+
+
+def _toml(mapping):
+    """A small TOML writer for the test's model file (tables, arrays of tables)."""
+    def value(v):
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, str):
+            return json.dumps(v)
+        if isinstance(v, list):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        if isinstance(v, dict):
+            return "{ " + ", ".join(f"{k} = {value(x)}" for k, x in v.items()) + " }"
+        return repr(float(v)) if isinstance(v, float) else str(v)
+
+    lines = []
+    for section, body in mapping.items():
+        if isinstance(body, list):
+            for entry in body:
+                lines += [f"[[{section}]]"] + [f"{k} = {value(v)}" for k, v in entry.items()]
+        else:
+            lines += [f"[{section}]"] + [f"{k} = {value(v)}" for k, v in body.items()]
+    return "\n".join(lines) + "\n"

@@ -22,7 +22,8 @@ def test_gain_rows_pack_like_rebuilt_models(paper):
         assert np.array_equal(p, pack(paper.with_overrides(row)))
     slot, _ = value_slot(paper, "controller.H1")
     assert P[0, slot] == 3.5 and slot == L.BLOCK["controller"]
-    assert value_slot(paper, "cuffs.2.K") is None  # derives K l / Fmax: repacked
+    assert value_slot(paper, "cuffs.2.K") is None  # a cuff's wearer parameter: repacked
+    assert value_slot(paper, "scenario.theta_ds") is None  # per joint: repacked
 
 
 @pytest.mark.parametrize("value", [float("nan"), float("inf"), "101", True])

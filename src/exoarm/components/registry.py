@@ -36,14 +36,26 @@ def _builtin(fn: Callable) -> bool:
     return fn.__module__.startswith("exoarm.")
 
 
-def _tag(fn: Callable) -> str:
-    """A hash of a user's function, so that an edited one is compiled anew."""
+def _source(fn: Callable) -> bytes:
     try:
-        text = inspect.getsource(fn).encode()
+        return inspect.getsource(fn).encode()
     except (OSError, TypeError):
         code = fn.__code__
-        text = code.co_code + repr(code.co_consts).encode() + repr(code.co_names).encode()
-    return hashlib.sha256(text).hexdigest()[:12]
+        return code.co_code + repr(code.co_consts).encode() + repr(code.co_names).encode()
+
+
+def _tag(fn: Callable, seen: set | None = None) -> str:
+    """A hash of a user's function and of the compiled functions it calls, so that an
+    edited one is compiled anew instead of loaded from the cache."""
+    seen = seen if seen is not None else set()
+    seen.add(id(fn))
+    h = hashlib.sha256(_source(fn))
+    glob = getattr(fn, "__globals__", {})
+    for name in getattr(getattr(fn, "__code__", None), "co_names", ()):
+        callee = getattr(glob.get(name), "py_func", None)
+        if callee is not None and id(callee) not in seen:
+            h.update(_tag(callee, seen).encode())
+    return h.hexdigest()[:12]
 
 
 def component(kind: str, name: str, *, params: Sequence[Param] = (),

@@ -28,6 +28,16 @@ KINDS: dict[str, tuple[str, str, str]] = {
     "method": ("solver", "method", "dopri5"),
 }
 PER = ("scalar", "joint", "cuff")
+# Keys a type's parameters may not take: the section's own keys and the fields of what
+# the parameters are read from (``model.controller.type``, ``cuff.link``, ...).
+RESERVED = {
+    "controller": ("type", "values", "params"),
+    "desired_force": ("type", "values", "params"),
+    "force_sensor": ("type", "values", "params"),
+    "human": ("type", "values", "params", "link", "position", "axis", "joint", "wearer"),
+    "scenario": ("type", "values", "params", "intent", "theta0", "omega0", "T", "t_switch",
+                 "before_switch"),
+}
 CHECKS = ("number", "positive", "nonnegative")
 
 
@@ -138,6 +148,13 @@ def register(spec: ComponentSpec) -> ComponentSpec:
     names = [p.name for p in spec.params + spec.derived]
     if len(set(names)) != len(names):
         raise ValueError(f"{spec.kind} type {spec.name!r}: a parameter name appears twice")
+    if spec.kind in ("dynamics", "method") and spec.params:
+        raise ValueError(f"{spec.kind} type {spec.name!r}: this kind takes no parameters "
+                         "from the model file (derived values only)")
+    taken = set(RESERVED.get(spec.kind, ())) & set(names)
+    if taken:
+        raise ValueError(f"{spec.kind} type {spec.name!r}: {sorted(taken)[0]!r} is a key "
+                         "the model file already uses there")
     _REGISTRY[(spec.kind, spec.name)] = spec
     return spec
 

@@ -95,21 +95,29 @@ def load_model(name_or_path: str | Path = "paper2023",
     Model
     """
     raw, origin, folder = _read(name_or_path)
+    base = folder or Path.cwd()
+    _resolve_plugins(raw, base, origin)  # the file's own types first: overrides may retype
     raw = apply_overrides(raw, overrides or {})
+    _resolve_plugins(raw, base, origin)  # and any an override names
+    return build_model(raw, origin=origin)
+
+
+def _resolve_plugins(raw: dict[str, Any], base: Path, origin: str) -> None:
+    """Import the files of ``[model] components`` (relative to base), and write their
+    absolute paths back into raw."""
     meta = raw.get("model", {})
     plugins = meta.get("components", []) if isinstance(meta, dict) else []
     if isinstance(plugins, list) and plugins and all(isinstance(p, str) for p in plugins):
-        base = folder or Path.cwd()
         resolved = [str((base / p).resolve()) for p in plugins]
         load_plugins(resolved, origin)
         raw["model"] = {**meta, "components": resolved}
-    return build_model(raw, origin=origin)
 
 
 def _retype(raw: dict[str, Any], overrides: Mapping[str, Any]) -> None:
     """Where an override selects another component type, drop the old type's own
-    parameters (and a method's implied step control) from ``raw``, in place, so that
-    ``--set controller.type=...`` needs only the new type's parameters."""
+    parameters that the new type does not declare (and a method's implied step
+    control) from ``raw``, in place, so that ``--set controller.type=...`` needs only the
+    new type's parameters."""
     for kind, (section, key, default) in components.KINDS.items():
         path = f"{section}.{key}"
         table = raw.get(section)
@@ -119,7 +127,9 @@ def _retype(raw: dict[str, Any], overrides: Mapping[str, Any]) -> None:
         spec = components.registered(kind, old)
         if old == overrides[path] or spec is None:
             continue
-        names = {p.name for p in spec.params}
+        new = components.registered(kind, overrides[path])
+        keep = {p.name for p in new.params} if new is not None else set()
+        names = {p.name for p in spec.params} - keep
         for name in names | ({"step_control"} if spec.settings.get("step_control",
                                                                      "adaptive")
                              == table.get("step_control") else set()):

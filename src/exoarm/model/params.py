@@ -369,7 +369,7 @@ class Model:
             "dynamics": {"variant": self.variant},
             "motors": {k: list(getattr(self.motors, k))
                        for k in ("kt", "ke", "Ra", "mu", "Umax", "La")},
-            "human": {"type": self.human.type},
+            "human": comp(self.human),
             "cuffs": [{"link": c.link, "position": list(c.position), "axis": list(c.axis),
                        "joint": c.joint, **dict(c.wearer)} for c in self.cuffs],
             "controller": comp(self.controller),

@@ -3,9 +3,9 @@
 Every check raises :class:`~exoarm.errors.ModelError` with one line of the form
 ``"<origin>: <field path>: <what is wrong>"``. Field paths are the ``--set`` paths;
 list entries are numbered from 1 (``cuffs.3.K``), as links and joints are in the paper.
-Component sections (controller, wearer, desired force, force sensor, scenario, dynamics,
-integrator) are validated against the declarations of their selected type
-(:mod:`exoarm.model.components`).
+Component sections (controller, wearer, desired force, force sensor, scenario) are
+validated against the declarations of their selected type; the arm dynamics and the
+integrator are selected by name (:mod:`exoarm.model.components`).
 """
 
 from __future__ import annotations
@@ -87,7 +87,7 @@ class Checker:
 
     def require(self, raw: Mapping[str, Any], key: str, path: str) -> Any:
         if key not in raw:
-            raise self.fail(f"{path}.{key}", "missing")
+            raise self.fail(f"{path}.{key}" if path else key, "missing")
         return raw[key]
 
     def number(self, value: Any, path: str, *, angle: bool = False) -> float:
@@ -176,13 +176,12 @@ def param_value(ck: Checker, spec: ComponentSpec, name: str, value: Any, path: s
     return ck.checked(value, path, p.check)
 
 
-def _component(ck: Checker, kind: str, raw: Mapping[str, Any], n: int,
-               extra: set[str] = frozenset()) -> Component:
+def _component(ck: Checker, kind: str, raw: Mapping[str, Any], n: int) -> Component:
     """The component selected in section ``raw`` and its non-per-cuff parameters."""
     section, key, default = components.KINDS[kind]
     spec = components.lookup(kind, raw.get(key, default), ck.origin, f"{section}.{key}")
     own = [p for p in spec.params if p.per != "cuff"]
-    ck.table(raw, section, FIXED_KEYS[section] | extra | {p.name for p in own})
+    ck.table(raw, section, FIXED_KEYS[section] | {p.name for p in own})
     values = []
     for p in own:
         value = raw.get(p.name, p.default)

@@ -171,15 +171,17 @@ def reads(fn: Any, name: str, _seen: set | None = None) -> bool:
 
 
 def uses(sys, name):
-    """Whether the chosen controller reads the joint signal ``name`` (a string
-    constant): the loop maps the cuff forces to the joints only for what it reads."""
+    """Whether the chosen controller may read the joint signal ``name`` (a string
+    constant): the loop maps the cuff forces to the joints only for what it reads. A
+    built-in law is read for ``s.<name>``; a user's law always gets every signal."""
 
 
 @overload(uses, jit_options=INLINE, prefer_literal=True)
 def _ov_uses(sys, name):
     if not isinstance(sys, ChoiceType) or not isinstance(name, types.StringLiteral):
         return None
-    needed = reads(kernel("controller", sys.name_of("controller")).fn, name.literal_value)
+    k = kernel("controller", sys.name_of("controller"))
+    needed = bool(k.tag) or reads(k.fn, name.literal_value)
     return lambda sys, name: needed
 
 

@@ -112,7 +112,7 @@ def value_slot(model: Model, path: str) -> tuple[int, Any] | None:
     comp = model.scenario.intent if kind == "scenario" else getattr(model, kind)
     spec = components.lookup(kind, comp.type, model.name, kind)
     param = spec.param(name)
-    if param is None or param.per != "scalar" or spec.derived:
+    if param is None or param.per != "scalar" or spec.derived or spec.check is not None:
         return None
     for pname, off, _per in block_layout(spec):
         if pname == name:

@@ -88,7 +88,7 @@ def prepare(dispatcher: Any, args: tuple, what: str) -> float:
     return seconds
 
 
-_SCALAR_ONLY: set[Any] = set()
+_SCALAR_ONLY: dict[Any, str] = {}  # kernel signatures that did not compile -> why
 
 
 def _user_parts(sys_: Any) -> str:
@@ -123,20 +123,21 @@ def prepare_any(dispatcher: Any, candidates: Sequence[tuple[tuple, str]]) -> tup
     per combination. If none compiles, the components' code has an error: a
     :class:`~exoarm.errors.ModelError` names them and the compiler's complaint.
     """
-    error: Exception | None = None
+    why = ""
     sys_ = candidates[0][0][0]
     for i, (args, what) in enumerate(candidates):
         key = (sys_, dispatcher, tuple(numba.typeof(a) for a in args))
         if key in _SCALAR_ONLY:
+            why = why or _SCALAR_ONLY[key]
             continue
         try:
             prepare(dispatcher, args, what)
             return args
         except TypingError as exc:
-            error = error or exc
-            _SCALAR_ONLY.add(key)
+            _SCALAR_ONLY[key] = _first_line(exc)
+            why = why or _SCALAR_ONLY[key]
             if i + 1 < len(candidates) and not quiet:
                 print(f"exoarm: not for 4-lane vectors: {_user_parts(sys_)} "
-                      f"({_first_line(exc)}); running {candidates[i + 1][1]} kernels "
+                      f"({_SCALAR_ONLY[key]}); running {candidates[i + 1][1]} kernels "
                       "instead (see exoarm.vec)", file=sys.stderr, flush=True)
-    raise ModelError(f"{_user_parts(sys_)}: does not compile: {_first_line(error)}")
+    raise ModelError(f"{_user_parts(sys_)}: does not compile: {why}")

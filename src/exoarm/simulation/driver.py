@@ -58,7 +58,7 @@ from exoarm.simulation import step_control as SC
 from exoarm.simulation.rk import NV, V_ERR, V_H, V_OK, V_STAGE2, V_T0, V_TNEW, attempt
 from exoarm.simulation.sampling import NG, emit, emit_start, grid_size, grid_time
 from exoarm.simulation.systems import rhs, start_check
-from exoarm.simulation.tableau import method_arrays
+from exoarm.simulation.tableau import method_constants
 
 # per-lane numbers (columns of the ``LS`` array)
 ROW, T, T1, ABSH, HMAX, DONE, NOFAILED, RETRY, STEPS, STAGE, SUB_LEFT, HFIX, TARGET = range(13)
@@ -95,7 +95,7 @@ def _start_segment(sys, p: np.ndarray, l: int, t0: float, t1: float, stage2: boo
                    w1: np.ndarray, y1: np.ndarray, k1: np.ndarray, cnt: np.ndarray,
                    info: np.ndarray) -> int:
     """Set-up of a segment [t0, t1] for lane l: f(t0, y0) and the first step."""
-    _, _, _, _, _, _, _, pw, _, _ = method_arrays(sys)
+    pw = method_constants(sys)[1]
     ny = y1.shape[0]
     for i in range(ny):
         y1[i] = lget(Y, i, l)
@@ -169,6 +169,23 @@ def _refill(sys, P: np.ndarray, l: int, PL: np.ndarray, LS: np.ndarray, Y: np.nd
 
 
 @jit
+def _idle(l: int, LS: np.ndarray, PL: np.ndarray, Y: np.ndarray, K: np.ndarray,
+          V: np.ndarray, ny: int) -> None:
+    """Lane l has no row: it steps a copy of a busy lane, whose numbers are ignored (a
+    finished row's last state may be non-finite, which would slow every lane)."""
+    src = 0
+    while LS[src, ROW] < 0.0:
+        src += 1
+    for q in range(SIZE):
+        lset(PL, q, l, lget(PL, q, src))
+    for i in range(ny):
+        lset(Y, i, l, lget(Y, i, src))
+        lset(K[0], i, l, lget(K[0], i, src))
+    lset(V, V_STAGE2, l, lget(V, V_STAGE2, src))
+    LS[l, T] = LS[src, T]
+
+
+@jit
 def _propose(p: np.ndarray, l: int, LS: np.ndarray, V: np.ndarray, cnt: np.ndarray) -> None:
     """Lane l's next step (a retry keeps its h): V[V_H], V[V_TNEW], and LS[DONE]."""
     t, t1 = LS[l, T], LS[l, T1]
@@ -237,7 +254,7 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
           G: np.ndarray) -> None:
     """The integration loop of :func:`run_rows` over the arrays it allocated (compiled
     without reference counting: views of these arrays cost nothing)."""
-    _, _, _, _, _, _, s, pw, floor, _ = method_arrays(sys)
+    s, pw, floor, _ = method_constants(sys)
     nl = LS.shape[0]
     ny = y1.shape[0]
     busy = 0
@@ -247,18 +264,9 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
             busy += 1
     if busy == 0:
         return
-    src = 0
-    while LS[src, ROW] < 0.0:
-        src += 1
-    for l in range(nl):  # a lane without a row steps a copy of a busy one, ignored
+    for l in range(nl):
         if LS[l, ROW] < 0.0:
-            for q in range(SIZE):
-                lset(PL, q, l, lget(PL, q, src))
-            for i in range(ny):
-                lset(Y, i, l, lget(Y, i, src))
-                lset(K[0], i, l, lget(K[0], i, src))
-            lset(V, V_STAGE2, l, lget(V, V_STAGE2, src))
-            LS[l, T] = LS[src, T]
+            _idle(l, LS, PL, Y, K, V, ny)
     while busy > 0:
         for l in range(nl):
             if LS[l, ROW] >= 0.0 and LS[l, RETRY] == 0.0:
@@ -345,6 +353,8 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
             if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, acc,
                        cnt, info, status, store, Yout, Q, counter):
                 busy += 1
+            elif busy > 0:
+                _idle(l, LS, PL, Y, K, V, ny)
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")

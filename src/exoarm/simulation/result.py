@@ -25,11 +25,12 @@ class SolverStats:
     method : str
         Integrator used.
     nfev : int
-        Right-hand-side evaluations (output sampling not counted).
+        Right-hand-side evaluations of the integration (the output samples' evaluations
+        not counted, except one at the start time, as ode45 counts f(t0, y0)).
     naccept, nreject : int
         Accepted and rejected steps.
     status : int
-        0 on success; see :mod:`exoarm.simulation.sampling` for failure codes.
+        0 on success; the failure codes and texts are in :mod:`exoarm.layout`.
     message : str
         Human-readable outcome.
     wall_time : float

@@ -3,7 +3,7 @@
 After every accepted step the driver hands its grid times in ``(t, t_new]`` (and, with
 ``solver.refine``, ode45's own output points) to :func:`emit`, which evaluates the
 system's outputs at up to 4 of them at once: the states by the method's dense output
-(:func:`~exoarm.simulation.rk.dense_weight`), or the step's own end state where the time
+(:func:`~exoarm.simulation.rk.dense_weights`), or the step's own end state where the time
 is the step's end; the outputs by the system with the parameters of the one run and the
 workspace's lanes as the 4 instants. The metrics are summed sample by sample in time
 order (:func:`exoarm.simulation.systems.record`), so the numbers do not depend on how the
@@ -19,7 +19,7 @@ from exoarm._simd import lanes, ld, lget, lset, select, st
 from exoarm.layout import DT, REFINE, T_FINAL, T_START
 from exoarm.simulation.rk import dense_sum, dense_weights
 from exoarm.simulation.systems import observe, record
-from exoarm.simulation.tableau import method_arrays
+from exoarm.simulation.tableau import method_constants
 
 # rows of the group array: time (s), theta of the dense output, 1.0 at the step's end,
 # 1.0 for one of ode45's own output points (else a grid sample), the grid index
@@ -46,7 +46,7 @@ def _group(sys, G: np.ndarray, count: int, l: int, h: float, Y: np.ndarray, K: n
            stage2: bool, acc: np.ndarray, store: bool, Yout: np.ndarray) -> None:
     """Outputs of lane l's run at the ``count`` instants in G, into the sums in time
     order (and the grid samples' states into Yout, if ``store``)."""
-    dense = method_arrays(sys)[9]
+    dense = method_constants(sys)[3]
     width = lanes(ld(G, 0))
     for m in range(count, width):  # fill unused lanes with the last instant, ignored
         for r in range(NG):
@@ -58,7 +58,8 @@ def _group(sys, G: np.ndarray, count: int, l: int, h: float, Y: np.ndarray, K: n
         for i in range(ny):
             interpolated = lget(Y, i, l) + h * dense_sum(sys, b, K, i, l)
             st(SY, i, select(at_end, lget(Ynew, i, l), interpolated))
-    else:  # without a continuous extension every output time is a step's end
+    else:  # without a continuous extension (fixed steps only, no refine points) every
+        # output time is a step's end
         for i in range(ny):
             st(SY, i, lget(Ynew, i, l))
     observe(sys, ld(G, G_TIME), SY, p, SW, SDY, stage2)

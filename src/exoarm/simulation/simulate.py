@@ -23,13 +23,14 @@ from exoarm.simulation.compiled import prepare_any
 from exoarm.simulation.result import BatchResult, SimulationResult, SolverStats
 
 
-def _message(model: Model, status: int, info: np.ndarray) -> str:
+def _message(model: Model, status: int, info: np.ndarray, p: np.ndarray | None = None) -> str:
     if status == L.OK:
         return L.STATUS_TEXT[L.OK]
     n = model.n_joints
     if status == L.NOT_POSITIVE_DEFINITE and info[0] < 0.0:
         r = int(info[1])
-        q = np.array(model.scenario.theta0) if r == 0 else inertia_angles(n)[r - 1]
+        theta0 = np.array(model.scenario.theta0) if p is None else p[L.THETA0:L.THETA0 + n]
+        q = theta0 if r == 0 else inertia_angles(n)[r - 1]
         return (f"arm: the inertia matrix M(q) is not positive definite at q = "
                 f"{np.array2string(q, precision=3)} rad (add link or motor inertia, or "
                 "masses that move with every joint)")
@@ -195,7 +196,7 @@ def simulate_batch(model: Model,
         rms_theta_error=np.array([m.rms_theta_error for m in mets]),
         final_error=np.array([m.final_error for m in mets]),
         peak_error=np.array([m.peak_error for m in mets]),
-        status=status, messages=[_message(models[b], int(status[b]), info[b])
+        status=status, messages=[_message(models[b], int(status[b]), info[b], P[b])
                                  for b in range(B)],
         nfev=cnt[:, L.CNT_NFEV].copy(), wall_time=wall, metrics=mets, lanes=in_lanes)
 

@@ -16,9 +16,8 @@ the same evaluation the next step would make anyway). The error estimate is
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-import numpy as np
 from numba.extending import overload
 
 from exoarm._jit import INLINE
@@ -67,34 +66,11 @@ class Tableau:
     error_order: int = 0
     shrink_floor: float = 0.5
     dense: tuple[tuple[float, ...], ...] | None = None
-    arrays: dict = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def stages(self) -> int:
         """s, the stages of a step (not counting k_(s+1) = f(t + h, y_new))."""
         return len(self.c)
-
-    def as_arrays(self) -> tuple:
-        """(C, A, B, E, D, NZ) as float64 arrays, the form the compiled step reads; rows
-        of E and D of a method without them are 0, and NZ[i] says whether b_i(theta)
-        has a nonzero coefficient."""
-        if not self.arrays:
-            s = self.stages
-            A = np.zeros((MAX_STAGES, MAX_STAGES))
-            for i, row in enumerate(self.a):
-                A[i, :len(row)] = row
-            E = np.zeros(MAX_STAGES + 1)
-            if self.e is not None:
-                E[:len(self.e)] = self.e
-            D = np.zeros((MAX_STAGES + 1, 5))
-            if self.dense is not None:
-                for i, row in enumerate(self.dense):
-                    D[i, :len(row)] = row
-            self.arrays.update(C=np.array(self.c + (0.0,) * (MAX_STAGES - s)), A=A,
-                               B=np.array(self.b + (0.0,) * (MAX_STAGES - s)), E=E, D=D,
-                               NZ=np.array([float(np.any(r != 0.0)) for r in D]))
-        a = self.arrays
-        return a["C"], a["A"], a["B"], a["E"], a["D"], a["NZ"]
 
 
 _TABLEAUS: dict[str, Tableau] = {}
@@ -106,10 +82,17 @@ def register_method(tab: Tableau) -> Tableau:
         raise ValueError(f"method {tab.name!r}: c, a and b need one entry per stage "
                          f"(at most {MAX_STAGES})")
 
+    if tab.e is not None and tab.dense is None:
+        raise ValueError(f"method {tab.name!r}: adaptive steps need a continuous extension "
+                         "(dense) for the output grid")
+
     def check(model) -> tuple[str, str] | None:
         if tab.e is None and model.solver.step_control == "adaptive":
             return ("solver.step_control", f"{tab.name} has no error estimate: "
                     "use fixed steps")
+        if tab.dense is None and model.solver.refine > 0:
+            return ("solver.refine", f"{tab.name} has no continuous extension to "
+                    "sample within its steps: use 0")
         return None
 
     settings = {} if tab.e is not None else {"step_control": "fixed"}
@@ -127,19 +110,19 @@ def tableau(name: str) -> Tableau:
         raise KeyError(f"no method {name!r} (methods: {', '.join(sorted(_TABLEAUS))})") from None
 
 
-def method_arrays(sys):
-    """(C, A, B, E, D, NZ, s, pow, shrink_floor, has_dense) of the chosen method, as
-    compile-time constants (see :meth:`Tableau.as_arrays`)."""
+def method_constants(sys):
+    """(s, pow, shrink_floor, has_dense) of the chosen method, compile-time constants:
+    its stages, the exponent of its step-size law, the floor of its first shrink, and
+    whether it has a continuous extension."""
 
 
-@overload(method_arrays, jit_options=INLINE)
-def _ov_method_arrays(sys):
+@overload(method_constants, jit_options=INLINE)
+def _ov_method_constants(sys):
     if not isinstance(sys, ChoiceType):
         return None
     tab = tableau(sys.name_of("method"))
-    C, A, B, E, D, NZ = tab.as_arrays()
     s = tab.stages
     pw = 1.0 / (tab.error_order + 1) if tab.e is not None else 0.0
     floor = tab.shrink_floor
     dense = tab.dense is not None
-    return lambda sys: (C, A, B, E, D, NZ, s, pw, floor, dense)
+    return lambda sys: (s, pw, floor, dense)
