@@ -90,3 +90,27 @@ def test_study_grid_value_is_the_simulated_objective(report):
         **STUDY_TOL, "scenario.T": 2.0,
         "controller.H1": g[3], "controller.H2": g[7]}))
     assert rd["grid"][7][3] == pytest.approx(r.metrics.rms_eF[3], rel=1e-12)
+
+
+def test_five_findings_at_the_top_follow_the_runs(report):
+    out, summary = report
+    text = (out / "report.md").read_text()
+    head = text.split("## Findings", 1)[1].strip().split("\n\n", 1)[0].splitlines()
+    assert len(head) == 5 and all(line.startswith("- ") for line in head)
+    assert text.index("## Findings") < text.index("## Readings")
+    conv = [r for r in summary["runs"] if r["tol"] == "converged"]
+    converging = sum(r["claims"]["converges"] for r in conv)
+    assert f"converge to 0.25 rad under {converging} of {len(conv)} readings" in head[1]
+    printed = next(r for r in summary["runs"]
+                   if r["reading"] == "printed" and r["tol"] == "ode45 default")
+    assert f"{printed['claims']['rms_eF4']:.3f} N as the paper ran it" in head[0]
+    near = sum(rd["methods"]["BCMO"]["near_paper_point"]
+               for rd in summary["study"]["readings"].values())
+    assert head[4].startswith(f"- {near} of ")
+    assert summary["findings"] == head
+
+
+def test_run_times_exclude_compilation(report):
+    _, summary = report
+    for r in summary["runs"]:
+        assert 0 < r["wall_time_s"] < 5 and r["compile_time_s"] >= 0

@@ -8,6 +8,7 @@ value.
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -91,12 +92,38 @@ def cma_es(evaluate: Batch, bounds: Sequence[tuple[float, float]], budget: int,
     b = np.asarray(bounds, dtype=float)
     lo, span = b[:, 0], b[:, 1] - b[:, 0]
     wrapped = _Budget(evaluate, budget)
-    es = cma.CMAEvolutionStrategy(np.full(len(b), 0.5), 0.3,
-                                  {"bounds": [0.0, 1.0], "popsize": popsize, "seed": seed + 1,
-                                   "verbose": -9, "maxfevals": budget, "tolfun": 0,
-                                   "tolx": 0, "tolflatfitness": 10**9})
+    rng = _GlobalRandom()
+    with rng:
+        es = cma.CMAEvolutionStrategy(np.full(len(b), 0.5), 0.3,
+                                      {"bounds": [0.0, 1.0], "popsize": popsize,
+                                       "seed": seed + 1, "verbose": -9, "maxfevals": budget,
+                                       "tolfun": 0, "tolx": 0, "tolflatfitness": 10**9})
     while wrapped.n < budget:
-        U = np.array(es.ask())
+        with rng:
+            U = np.array(es.ask())
         vals = wrapped(lo + U * span)
-        es.tell(list(U), list(np.nan_to_num(vals, posinf=1e300)))
+        with rng:
+            es.tell(list(U), list(np.nan_to_num(vals, posinf=1e300)))
     return wrapped.result()
+
+
+class _GlobalRandom:
+    """``cma`` draws from NumPy's global random state (and seeds it): inside this
+    context that state is this run's own, so that runs in threads
+    (:mod:`exoarm.optimization.lockstep`) draw what each would draw alone."""
+
+    _lock = threading.Lock()
+
+    def __init__(self) -> None:
+        self.state: dict | None = None
+
+    def __enter__(self) -> None:
+        self._lock.acquire()
+        self.outer = np.random.get_state()  # noqa: NPY002 (cma uses the global state)
+        if self.state is not None:
+            np.random.set_state(self.state)  # noqa: NPY002
+
+    def __exit__(self, *exc: object) -> None:
+        self.state = np.random.get_state()  # noqa: NPY002
+        np.random.set_state(self.outer)  # noqa: NPY002
+        self._lock.release()

@@ -8,7 +8,9 @@ For each reading of the paper (issue #2's report), at one tolerance:
 - at the same budget, SciPy's differential evolution, CMA-ES and random search;
 - whether BCMO lands at (101, 343), and whether (101, 343) is the grid optimum.
 
-Simulations run through :func:`exoarm.simulate_batch` (all cores).
+Simulations run through :func:`exoarm.simulate_batch` (all cores); the seeds of a method
+run in lockstep (:func:`exoarm.optimization.lockstep.run_together`), so that their
+batches go together.
 """
 
 from __future__ import annotations
@@ -24,6 +26,9 @@ from exoarm.model.load import load_model
 from exoarm.model.params import Model
 from exoarm.optimization import baselines
 from exoarm.optimization.bcmo import BCMO, run
+from exoarm.optimization.lockstep import run_together
+from exoarm.progress import QUIET, Progress
+from exoarm.resources import require_rows
 from exoarm.simulation.simulate import simulate_batch
 
 PAPER_POINT = (101.0, 343.0)
@@ -49,7 +54,9 @@ class StudySize:
 
 
 FULL = StudySize("full", grid=100, seeds=20, np_=50, generations=10, T=None)
+SHORT = StudySize("short", grid=40, seeds=5, np_=50, generations=10, T=None)
 QUICK = StudySize("quick", grid=12, seeds=20, np_=6, generations=2, T=2.0)
+SIZES = {"full": FULL, "short": SHORT, "quick": QUICK}
 # converged for the objective: at 200 random gain pairs per reading RMS(e_F4) is within
 # 6.5e-5 N of RelTol 1e-10 in three readings, 3.2e-3 N in the in-plane + Lagrangian one;
 # 1e-6 was off by up to 0.16 N
@@ -57,8 +64,11 @@ QUICK = StudySize("quick", grid=12, seeds=20, np_=6, generations=2, T=2.0)
 STUDY_TOL = {"solver.rtol": 1e-8, "solver.atol": 1e-8}
 
 
-def objective_batch(model: Model, workers: int | None = None) -> Callable[[np.ndarray], np.ndarray]:
-    """(k, 2) gain pairs -> RMS(e_F4) (N) of each, +inf for a failed run.
+def objective_batch(model: Model, workers: int | None = None,
+                    progress: Callable[[int], None] | None = None,
+                    ) -> Callable[[np.ndarray], np.ndarray]:
+    """(k, 2) gain pairs -> RMS(e_F4) (N) of each, +inf for a failed run; ``progress``
+    receives the runs finished so far in each call (see :func:`simulate_batch`).
 
     A simulation is a deterministic function of its gains, so a pair met before is
     answered from memory and each new pair is simulated once: BCMO clips its moves to
@@ -74,7 +84,7 @@ def objective_batch(model: Model, workers: int | None = None) -> Callable[[np.nd
         if new:
             X = np.array(new)
             b = simulate_batch(model, {"controller.H1": X[:, 0], "controller.H2": X[:, 1]},
-                               workers=workers)
+                               workers=workers, progress=progress)
             seen.update(zip(new, np.where(b.status == 0, b.rms_eF[:, 3], np.inf).tolist(),
                             strict=True))
         return np.array([seen[k] for k in keys])
@@ -97,30 +107,42 @@ def _stats(results: list[Any]) -> dict[str, Any]:
             "nfev": int(results[0].nfev), "points": X.tolist(), "values": best.tolist()}
 
 
-def study_reading(model: Model, size: StudySize, workers: int | None = None) -> dict[str, Any]:
-    """The whole study for one model (one reading)."""
-    evaluate = objective_batch(model, workers)
+def study_reading(model: Model, size: StudySize, workers: int | None = None, *,
+                  progress: Progress = QUIET, where: str = "") -> dict[str, Any]:
+    """The whole study for one model (one reading); ``where`` names it in the progress
+    phases ("3/4 (as printed)")."""
+    shown: list[Any] = []  # the grid's phase while the grid runs: its runs so far
+    evaluate = objective_batch(model, workers,
+                               progress=lambda n: shown[0].update(n) if shown else None)
+    require_rows(size.grid ** 2 + size.seeds * size.budget,
+                 f"study {size.name!r} (grid {size.grid} x {size.grid}, {size.seeds} seeds)")
     t0 = time.perf_counter()
     g = np.linspace(BOX[0][0], BOX[0][1], size.grid)
     pts = np.array([(h1, h2) for h2 in g for h1 in g])
-    grid = evaluate(pts).reshape(size.grid, size.grid)  # grid[i, j] at H1 = g[j], H2 = g[i]
+    with progress.phase(f"grid {where}".strip(), len(pts)) as phase:
+        shown.append(phase)
+        grid = evaluate(pts).reshape(size.grid, size.grid)  # grid[i, j]: H1 = g[j], H2 = g[i]
+        shown.clear()
     at_paper = float(evaluate(np.array([PAPER_POINT]))[0])
     i, j = np.unravel_index(np.nanargmin(np.where(np.isfinite(grid), grid, np.nan)),
                             grid.shape)
     t_grid = time.perf_counter() - t0
-    methods: dict[str, Callable[[int], Any]] = {
-        "BCMO": lambda s: run(BCMO(BOX, np_=size.np_, generations=size.generations, seed=s),
-                              evaluate),
-        "differential evolution": lambda s: baselines.differential_evolution(
-            evaluate, BOX, size.budget, s),
-        "CMA-ES": lambda s: baselines.cma_es(evaluate, BOX, size.budget, s),
-        "random search": lambda s: baselines.random_search(evaluate, BOX, size.budget, s),
+    methods: dict[str, Callable[[Callable, int], Any]] = {
+        "BCMO": lambda f, s: run(BCMO(BOX, np_=size.np_, generations=size.generations,
+                                      seed=s), f),
+        "differential evolution": lambda f, s: baselines.differential_evolution(
+            f, BOX, size.budget, s),
+        "CMA-ES": lambda f, s: baselines.cma_es(f, BOX, size.budget, s),
+        "random search": lambda f, s: baselines.random_search(f, BOX, size.budget, s),
     }
     out: dict[str, Any] = {}
     times = {}
     for name, fn in methods.items():
         t1 = time.perf_counter()
-        out[name] = _stats([fn(s) for s in range(size.seeds)])
+        jobs = [lambda f, s=s, fn=fn: fn(f, s) for s in range(size.seeds)]
+        with progress.phase(f"{name} {where}".strip(), size.seeds * size.budget,
+                            "evaluations") as phase:
+            out[name] = _stats(run_together(jobs, evaluate, on_batch=phase.advance))
         times[name] = time.perf_counter() - t1
     finite = grid[np.isfinite(grid)]
     return {
@@ -134,17 +156,19 @@ def study_reading(model: Model, size: StudySize, workers: int | None = None) -> 
 
 
 def run_study(model_name: str, readings: list[Any], size: StudySize,
-              workers: int | None = None) -> dict[str, Any]:
+              workers: int | None = None, progress: Progress = QUIET) -> dict[str, Any]:
     """The study under each reading; returns a JSON-ready dict."""
     res: dict[str, Any] = {"size": asdict(size), "tolerance": STUDY_TOL,
                            "paper_point": PAPER_POINT, "near": NEAR, "readings": {}}
-    for rd in readings:
+    for k, rd in enumerate(readings, 1):
         overrides: dict[str, Any] = {"cuffs.3.axis": rd.axis3, "dynamics.variant": rd.variant,
                                      **STUDY_TOL}
         if size.T is not None:
             overrides["scenario.T"] = size.T
         model = load_model(model_name, overrides)
-        res["readings"][rd.key] = {"label": rd.label, **study_reading(model, size, workers)}
+        res["readings"][rd.key] = {"label": rd.label, **study_reading(
+            model, size, workers, progress=progress,
+            where=f"{k}/{len(readings)} ({rd.key})")}
     return res
 
 

@@ -357,7 +357,7 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
                 _idle(l, LS, PL, Y, K, V, ny)
 
 
-@numba.njit(cache=True, parallel=True, error_model="numpy")
+@numba.njit(cache=True, parallel=True, error_model="numpy", nogil=True)
 def batch(sys, z, zs, P, acc, cnt, info, status, threads, Q):
     """Every row of P (nothing stored): ``threads`` threads, each :func:`run_rows` with
     lanes(z) lanes, taking the next row not yet taken until none is left."""

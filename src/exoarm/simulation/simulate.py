@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
+import threading
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import Any
 
 import numba
@@ -17,10 +19,12 @@ from exoarm.metrics import Metrics, failed_metrics, metrics_from_sums
 from exoarm.model.params import Model
 from exoarm.physics.dispatch import Choice
 from exoarm.physics.pack import pack, pack_batch
+from exoarm.resources import require, require_rows
 from exoarm.simulation import driver
 from exoarm.simulation.choice import inertia_angles, loop_choice, loop_choice_names
 from exoarm.simulation.compiled import prepare_any
 from exoarm.simulation.result import BatchResult, SimulationResult, SolverStats
+from exoarm.simulation.signals import N_CUFF_SIGNALS, N_JOINT_SIGNALS
 
 
 def _message(model: Model, status: int, info: np.ndarray, p: np.ndarray | None = None) -> str:
@@ -70,6 +74,10 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
     """
     if overrides:
         model = model.with_overrides(overrides)
+    samples = model.scenario.T / model.solver.dt + 1.0
+    n, nc = model.n_joints, len(model.cuffs)
+    width = 1 + 3 * n + 3 * (N_CUFF_SIGNALS * nc + N_JOINT_SIGNALS * n)  # t, y, outputs
+    require(8.0 * samples * width, f"scenario.T / solver.dt: {samples:.4g} output samples")
     P = pack(model)[None, :]
     N = int(round(model.scenario.T / model.solver.dt))
     ny = int(P[0, L.N_STATE])
@@ -94,7 +102,6 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
         raise ModelError(f"{model.name}: {message}")
     if st != L.OK and check:
         raise SimulationError(f"{model.name}: {message}")
-    n, nc = model.n_joints, len(model.cuffs)
     metrics = metrics_from_sums(acc[0], n, nc) if st == L.OK else failed_metrics(n, nc)
     return SimulationResult(
         model=model, t=np.linspace(0.0, model.scenario.T, N + 1), states=Y[0], metrics=metrics,
@@ -121,7 +128,8 @@ def _plain(v: Any) -> Any:
 
 def simulate_batch(model: Model,
                    overrides: Sequence[Mapping[str, Any]] | Mapping[str, Sequence[Any]], *,
-                   workers: int | None = None, lanes: bool = True) -> BatchResult:
+                   workers: int | None = None, lanes: bool = True,
+                   progress: Callable[[int], None] | None = None) -> BatchResult:
     """Simulate many variants of a model in parallel over the CPU cores.
 
     Rows are grouped by the loop they need (component types and structure: joints, D-H
@@ -142,12 +150,18 @@ def simulate_batch(model: Model,
     lanes : bool
         False runs every row alone on its thread even where lanes apply (the same
         numbers; for timing the two paths, ``benchmarks/run.py``).
+    progress : callable, optional
+        Called with the number of runs finished so far, about 4 times a second while
+        the batch runs (from another thread) and once at the end.
 
     Returns
     -------
     BatchResult
         Metrics per run; a run that fails scores +inf and keeps its message.
     """
+    count = (len(overrides) if not isinstance(overrides, Mapping)
+             else max((len(v) for v in overrides.values()), default=0))
+    require_rows(count, "simulate_batch")
     rows = _as_rows(overrides)
     if not rows:
         raise ValueError("simulate_batch: no runs given")
@@ -166,6 +180,7 @@ def simulate_batch(model: Model,
     Q = inertia_angles(n)
     wall = 0.0
     in_lanes = True
+    finished = 0
     for sys, idx in groups:
         Pg = np.ascontiguousarray(P[idx])
         out = (np.zeros((len(idx), L.ACC_SIZE)), np.zeros((len(idx), L.CNT_SIZE), np.int64),
@@ -181,11 +196,15 @@ def simulate_batch(model: Model,
         numba.set_num_threads(threads)
         try:
             t0 = time.perf_counter()
-            driver.batch(*args)
+            with _watch(progress, finished, out[3]):
+                driver.batch(*args)
             wall += time.perf_counter() - t0
         finally:
             numba.set_num_threads(previous)
         acc[idx], cnt[idx], info[idx], status[idx] = out
+        finished += len(idx)
+        if progress is not None:
+            progress(finished)
     models = [model if not _changes_choice(row) else model.with_overrides(row) for row in rows]
     mets = [metrics_from_sums(acc[b], n, nc) if status[b] == L.OK else failed_metrics(n, nc)
             for b in range(B)]
@@ -199,6 +218,29 @@ def simulate_batch(model: Model,
         status=status, messages=[_message(models[b], int(status[b]), info[b], P[b])
                                  for b in range(B)],
         nfev=cnt[:, L.CNT_NFEV].copy(), wall_time=wall, metrics=mets, lanes=in_lanes)
+
+
+@contextlib.contextmanager
+def _watch(progress: Callable[[int], None] | None, before: int,
+           status: np.ndarray) -> Iterator[None]:
+    """While the block runs (a kernel that releases the GIL), report ``before`` plus the
+    rows of ``status`` that have ended (status set), every 0.25 s from a thread."""
+    if progress is None:
+        yield
+        return
+    stop = threading.Event()
+
+    def poll() -> None:
+        while not stop.wait(0.25):
+            progress(before + int(np.count_nonzero(status >= 0)))
+
+    watcher = threading.Thread(target=poll, daemon=True)
+    watcher.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        watcher.join()
 
 
 def prepare_batches(model: Model) -> None:
