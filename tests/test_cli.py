@@ -53,3 +53,29 @@ def test_simulate_replaces_a_previous_run_whole(tmp_path):
     p = run("simulate", "planar2", "--set", "scenario.T=1", "--out", str(out), cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     assert not (out / "stale.txt").exists() and (out / "summary.json").exists()
+
+
+def test_huge_requests_are_one_line_errors(tmp_path):
+    for args, field in [(("simulate", "--set", "scenario.T=1e12"), "scenario.T / solver.dt"),
+                        (("optimize", "--vars", "controller.H1=1:500,controller.H2=1:500",
+                          "--landscape", "100000000"), "--landscape 100000000"),
+                        (("optimize", "--vars", "controller.H1=1:500", "--np", "1000000000"),
+                         "--np x (--generations + 1)")]:
+        p = run(*args, cwd=tmp_path)
+        assert p.returncode == 2, p.stderr
+        lines = p.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith(f"exoarm: error: {field}")
+        assert "would need" in lines[0] and "Traceback" not in p.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_version_and_every_help_ends_with_an_example(tmp_path):
+    import exoarm
+
+    p = run("--version", cwd=tmp_path)
+    assert p.returncode == 0 and p.stdout.strip() == f"exoarm {exoarm.__version__}"
+    for command in ((), ("simulate",), ("optimize",), ("reproduce",)):
+        p = run(*command, "--help", cwd=tmp_path)
+        assert p.returncode == 0
+        last = p.stdout.rstrip().splitlines()[-1].strip()
+        assert last.startswith("exoarm "), (command, last)

@@ -56,6 +56,7 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     from exoarm.optimization.objectives import parse_objective, parse_variables
     from exoarm.optimization.plots import convergence_plot, landscape_plot
     from exoarm.optimization.tune import tune
+    from exoarm.resources import require_rows
     from exoarm.runfolder import run_folder, write_json
 
     model = load_model(args.model, _overrides(args.set))
@@ -71,6 +72,11 @@ def cmd_optimize(args: argparse.Namespace) -> int:
             raise ModelError(f"--vars {v.path}: not a numeric field of the model")
     if args.np < 2 or args.generations < 0:
         raise ModelError("--np must be >= 2 and --generations >= 0")
+    if args.landscape < 0:
+        raise ModelError(f"--landscape: must be >= 0, got {args.landscape}")
+    require_rows(args.np * (args.generations + 1), "--np x (--generations + 1)")
+    if len(variables) == 2:
+        require_rows(args.landscape ** 2, f"--landscape {args.landscape}")
     result = tune(model, variables, objective, np_=args.np, generations=args.generations,
                   seed=args.seed, store=args.store, workers=args.workers,
                   progress=None if not args.quiet else (lambda line: None))
@@ -104,18 +110,43 @@ def cmd_optimize(args: argparse.Namespace) -> int:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
+    from exoarm.progress import Progress
     from exoarm.reports.reproduce import reproduce
 
     out = Path(args.out)
-    reproduce(out, model=args.model, study=args.study, workers=args.workers)
+    reproduce(out, model=args.model, study=args.study, workers=args.workers,
+              progress=Progress(enabled=False if args.quiet else None))
     print(f"wrote {out}/report.md")
     return 0
 
 
+EXAMPLES = {
+    "simulate": ("example:\n  exoarm simulate paper2023 --set controller.H1=120 "
+                 "--set cuffs.3.axis=y"),
+    "optimize": ("example:\n  exoarm optimize paper2023 --vars controller.H1=1:500,"
+                 "controller.H2=1:500 --objective rms_eF4 --seed 0 --store runs/tune.sqlite"),
+    "reproduce": ("examples:\n  exoarm reproduce                 # the report in "
+                  "runs/reproduce/, short study\n  exoarm reproduce --study full    "
+                  "# the complete optimization study"),
+}
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="exoarm", description=__doc__.splitlines()[0])
+    from exoarm import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="exoarm", description="Simulate, tune and compare controllers of an upper-limb "
+        "exoskeleton and its wearer.", epilog="example:\n  exoarm reproduce",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"exoarm {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    sim = sub.add_parser("simulate", help="simulate a model and write a run folder")
+
+    def command(name: str, text: str) -> argparse.ArgumentParser:
+        return sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".",
+                              epilog=EXAMPLES[name],
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+
+    sim = command("simulate", "simulate a model and write a run folder")
     sim.add_argument("model", nargs="?", default="paper2023",
                      help="shipped model name or TOML path (default paper2023)")
     sim.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
@@ -123,7 +154,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", help="run folder (default runs/MODEL)")
     sim.add_argument("--json", action="store_true", help="print the summary as JSON")
     sim.set_defaults(func=cmd_simulate)
-    opt = sub.add_parser("optimize", help="tune model fields with BCMO by simulation")
+    opt = command("optimize", "tune model fields with BCMO by simulation")
     opt.add_argument("model", nargs="?", default="paper2023",
                      help="shipped model name or TOML path (default paper2023)")
     opt.add_argument("--vars", required=True, metavar="PATH=LO:HI,...",
@@ -147,13 +178,14 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--json", action="store_true", help="print the result as JSON")
     opt.add_argument("--quiet", action="store_true", help="no progress lines")
     opt.set_defaults(func=cmd_optimize)
-    rep = sub.add_parser("reproduce", help="reproduce the paper under each reading")
+    rep = command("reproduce", "reproduce the paper under each reading")
     rep.add_argument("--out", default="runs/reproduce", help="run folder")
     rep.add_argument("--model", default="paper2023", help=argparse.SUPPRESS)
-    rep.add_argument("--study", choices=("full", "quick", "none"), default="full",
-                     help="optimization study: full (paper settings, ~30 min on 2 cores), "
-                          "quick (test-sized), none")
+    rep.add_argument("--study", choices=("short", "full", "quick", "none"), default="short",
+                     help="optimization study: short (40 x 40 grid, 5 seeds; the default), "
+                          "full (100 x 100 grid, 20 seeds), quick (test-sized), none")
     rep.add_argument("--workers", type=int, default=None, help="threads (default all cores)")
+    rep.add_argument("--quiet", action="store_true", help="no progress on stderr")
     rep.set_defaults(func=cmd_reproduce)
     return parser
 

@@ -1,0 +1,57 @@
+"""Memory a request would need, checked before anything is allocated.
+
+A scenario of ``scenario.T = 1e12`` s sampled every ``solver.dt = 1e-3`` s would need
+petabytes for its output grid; such a request is refused with one line naming the field
+and the size, instead of failing deep inside NumPy.
+"""
+
+from __future__ import annotations
+
+import os
+
+from exoarm.errors import ModelError
+
+BYTES_PER_ROW = 4096
+"""Memory of one run of a batch, bytes: its packed parameters, sums and counters, and the
+Python objects of its overrides and metrics (measured: about 2.5 kB)."""
+
+
+def available_bytes() -> int:
+    """Memory this process may still use, bytes: ``MemAvailable`` of ``/proc/meminfo``
+    where there is one, else the physical memory."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return 1 << 62
+
+
+def size_text(nbytes: float) -> str:
+    """1536 -> '1.5 KiB'."""
+    units = ("B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB")
+    value, k = float(nbytes), 0
+    while value >= 1024.0 and k < len(units) - 1:
+        value /= 1024.0
+        k += 1
+    return f"{value:.0f} {units[k]}" if k == 0 else f"{value:.1f} {units[k]}"
+
+
+def require(nbytes: float, what: str, *, fraction: float = 0.5) -> None:
+    """Raise a one-line :class:`ModelError` if ``nbytes`` is more than ``fraction`` of
+    the memory available; ``what`` names the fields and the count ("scenario.T /
+    solver.dt: 1e+15 output samples")."""
+    have = available_bytes()
+    if nbytes > fraction * have:
+        raise ModelError(f"{what} would need {size_text(nbytes)} of memory; this machine "
+                         f"has {size_text(have)} available")
+
+
+def require_rows(rows: float, what: str) -> None:
+    """:func:`require` for a batch of ``rows`` runs."""
+    require(float(rows) * BYTES_PER_ROW, f"{what}: {rows:,.0f} runs")
