@@ -1,6 +1,7 @@
 # Two entry points for a fresh machine:
 #   make reproduce   -> reproduce the paper (runs/reproduce/report.md and figures)
-#   make test        -> run the test suite (with ruff and the import-layer contract)
+#   make test        -> run the test suite (with ruff, the import-layer contract and a
+#                       strict build of the docs site)
 # Both create .venv from requirements.lock first; nothing installed by hand is used.
 
 PY ?= python3
@@ -8,7 +9,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: reproduce test bench lint clean
+.PHONY: reproduce test bench docs clean
 
 $(STAMP): requirements.lock pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -22,7 +23,11 @@ reproduce: $(STAMP)
 test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks examples
 	$(BIN)/lint-imports
+	$(BIN)/mkdocs build --strict --quiet
 	$(BIN)/python -m pytest -q -n auto --dist loadfile
+
+docs: $(STAMP)
+	$(BIN)/mkdocs build --strict
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py

@@ -1,6 +1,6 @@
 """Dynamics queries (exoarm.dynamics): the rigid-body type against Pinocchio, the paper
-type against the corrected closed forms of the paper notes, and Lagrangian identities by
-finite differences."""
+type against the corrected closed forms of ``docs/paper-notes.md`` (item 1), and
+Lagrangian identities by finite differences."""
 
 from __future__ import annotations
 
@@ -96,8 +96,8 @@ def test_pinocchio_model_reproduces_the_chain(paper):
 
 
 def test_paper_variant_differs_only_by_the_printed_typo(paper, rng):
-    """README item 1: printed a23, a24, a34 lack m3 a3^2 + m4 (a3^2 + a4^2), m4 a4^2, m4 a4^2;
-    C and G agree with the Lagrangian."""
+    """docs/paper-notes.md item 1: printed a23, a24, a34 lack m3 a3^2 + m4 (a3^2 + a4^2),
+    m4 a4^2, m4 a4^2; C and G agree with the Lagrangian."""
     rb = paper.with_overrides({"dynamics.variant": "rigid-body"})
     a3, a4, m3, m4 = 0.40, 0.20, 0.3, 0.5
     D = np.zeros((4, 4))

@@ -37,7 +37,7 @@ def appendix_rotations(q):
 
 
 def appendix_positions(q):
-    """r_1 .. r_4: r_1 as the printed J_1 implies (l_1 along z_1; README item 2)."""
+    """r_1 .. r_4: r_1 as the printed J_1 implies (l_1 along z_1; docs/paper-notes.md item 2)."""
     t = _trig(q)
     s1, c1 = t["s1"], t["c1"]
     r1 = L1 * np.array([c1, s1, 0.0])
@@ -101,8 +101,8 @@ def test_jacobian_transpose_products_match_appendix(paper, configurations):
 
 
 def test_printed_r1_is_not_what_J1_differentiates():
-    # README item 2: the printed r1 = [-l1 c1, l1 s1, 0] has derivative [l1 s1, l1 c1, 0],
-    # not the printed first column of J1, [-l1 s1, l1 c1, 0].
+    # docs/paper-notes.md item 2: the printed r1 = [-l1 c1, l1 s1, 0] has derivative
+    # [l1 s1, l1 c1, 0], not the printed first column of J1, [-l1 s1, l1 c1, 0].
     t1, h = 0.3, 1e-7
     r1 = lambda a: np.array([-L1 * np.cos(a), L1 * np.sin(a), 0.0])  # noqa: E731
     d = (r1(t1 + h) - r1(t1 - h)) / (2 * h)
@@ -110,7 +110,7 @@ def test_printed_r1_is_not_what_J1_differentiates():
 
 
 def test_link3_force_axis_readings(paper):
-    # README item 3: along z3 the force reaches joint 1 only; along y3 joints 2 and 3.
+    # docs/paper-notes.md item 3: along z3 the force reaches joint 1 only; along y3 joints 2 and 3.
     q = np.array([0.2, 0.4, 0.6, 0.8])
     J, R = dynamics.cuff_jacobians(paper, q)
     z_torque = J[2].T @ R[2] @ [0, 0, 1]

@@ -1,10 +1,10 @@
 """Balancing Composite Motion Optimization (Le-Duc, Nguyen, Nguyen-Xuan, Inf. Sci. 2020).
 
-Implemented as the authors' reference MATLAB function behaves (``shared/paper/README.md``):
-ranking by sorting, a trial point built around the centre of the box, the instant global
-point, composite motion with the exponential balancing factor, positions updated in place,
-clipping to the box, no greedy selection; NP evaluations at the start and NP per
-generation.
+Implemented as the authors' reference MATLAB function behaves (``docs/paper-notes.md``,
+section "BCMO"): ranking by sorting, a trial point built around the centre of the box,
+the instant global point, composite motion with the exponential balancing factor,
+positions updated in place, clipping to the box, no greedy selection; NP evaluations at
+the start and NP per generation.
 
 The core is ask/tell: :meth:`BCMO.ask` returns the positions to evaluate next (NP at the
 start; each generation first the trial point, then the NP - 1 motions, which depend on

@@ -1,7 +1,7 @@
 """M, C and G of the paper's 4-DOF arm exactly as printed, Eq. (20) to (22).
 
 The printed off-diagonal inertias a23, a24, a34 lack constant terms that a Lagrangian
-gives (the paper notes, item 1); ``rigid-body`` has them. The printed C is the
+gives (``docs/paper-notes.md``, item 1); ``rigid-body`` has them. The printed C is the
 Christoffel form of both, so only M differs between the two types.
 """
 
