@@ -114,3 +114,17 @@ def test_run_times_exclude_compilation(report):
     _, summary = report
     for r in summary["runs"]:
         assert 0 < r["wall_time_s"] < 5 and r["compile_time_s"] >= 0
+
+
+def test_the_report_goes_into_the_docs_with_its_figures(report, tmp_path):
+    from exoarm.reports.publish import publish
+
+    out, _ = report
+    page = publish(out, tmp_path)
+    text = page.read_text()
+    assert text.split("\n", 1)[1] == (out / "report.md").read_text().replace(
+        "](fig", "](reproduction/fig").replace("](landscape", "](reproduction/landscape")
+    shown = sorted(p.name for p in (tmp_path / "reproduction").iterdir())
+    assert shown == sorted(["fig3_joint_angles.png", "fig4_joint_velocities.png",
+                            "fig5_interaction_forces.png",
+                            *[f"landscape_{rd.key}.png" for rd in READINGS]])

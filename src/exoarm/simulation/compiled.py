@@ -26,6 +26,7 @@ from exoarm.errors import ModelError
 _DEFAULT_SECONDS = {"single run": 20.0, "batch": 17.0, "one-run-per-thread": 15.0,
                     "one-instant": 15.0, "output signals": 2.0, "ode": 5.0}
 _TIMES = CACHE_DIR / "compile_seconds.json"
+_compiled = [False]  # whether this process has compiled a kernel yet
 quiet = False
 """Set True to suppress the notices (tests, and callers with their own progress)."""
 
@@ -81,7 +82,9 @@ def prepare(dispatcher: Any, args: tuple, what: str) -> float:
               f"(first run only, about {about:.0f} s)", file=sys.stderr, flush=True)
     dispatcher.compile(sig)
     seconds = time.perf_counter() - t0
-    _remember(what, seconds)
+    if not _compiled[0]:  # later compilations reuse what the first one built: shorter
+        _remember(what, seconds)
+    _compiled[0] = True
     if not quiet:
         print(f"exoarm: compiled in {seconds:.1f} s (cached for later runs)", file=sys.stderr,
               flush=True)
