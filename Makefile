@@ -2,12 +2,14 @@
 #   make reproduce   -> reproduce the paper (runs/reproduce/report.md and figures)
 #   make test        -> run the test suite (with ruff, the import-layer contract and a
 #                       strict build of the docs site)
-# Both create .venv from requirements.lock first; nothing installed by hand is used.
+# Both create .venv from requirements.lock first (test adds requirements-dev.lock);
+# nothing installed by hand is used.
 
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+DEV := $(VENV)/.installed-dev
 
 .PHONY: reproduce test bench docs clean
 
@@ -17,19 +19,23 @@ $(STAMP): requirements.lock pyproject.toml
 	$(BIN)/pip install --quiet --disable-pip-version-check --no-deps -e .
 	touch $(STAMP)
 
+$(DEV): $(STAMP) requirements-dev.lock
+	$(BIN)/pip install --quiet --disable-pip-version-check -r requirements-dev.lock
+	touch $(DEV)
+
 reproduce: $(STAMP)
 	$(BIN)/exoarm reproduce --out runs/reproduce
 
-test: $(STAMP)
+test: $(DEV)
 	$(BIN)/ruff check src tests benchmarks examples
 	$(BIN)/lint-imports
 	$(BIN)/mkdocs build --strict --quiet
 	$(BIN)/python -m pytest -q -n auto --dist loadfile
 
-docs: $(STAMP)
+docs: $(DEV)
 	$(BIN)/mkdocs build --strict
 
-bench: $(STAMP)
+bench: $(DEV)
 	$(BIN)/python benchmarks/run.py
 
 clean:

@@ -25,9 +25,9 @@ def test_a_log_gets_a_line_every_few_seconds_with_counts_and_time_left(monkeypat
     p = Progress(out, every=5.0, enabled=True)
     with p.phase("grid 3/4 (printed)", 10_000) as ph:
         clock.t += 2.0
-        ph.update(1_000)          # too soon after the start: no line
-        clock.t += 8.0
-        ph.update(6_200)          # 10 s for 6,200: 3,800 more take about 6 s
+        ph.update(1_000)          # too soon after the start: no line; the rate counts
+        clock.t += 8.0            # from here (what came before may be a compilation)
+        ph.update(6_200)          # 8 s for 5,200: 3,800 more take about 6 s
         clock.t += 1.0
         ph.advance(100)           # too soon after the last line
         clock.t += 30.0

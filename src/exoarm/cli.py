@@ -182,7 +182,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", default="runs/reproduce", help="run folder")
     rep.add_argument("--model", default="paper2023", help=argparse.SUPPRESS)
     rep.add_argument("--study", choices=("short", "full", "quick", "none"), default="short",
-                     help="optimization study: short (40 x 40 grid, 5 seeds; the default), "
+                     help="optimization study: short (30 x 30 grid, 2 seeds; the default), "
                           "full (100 x 100 grid, 20 seeds), quick (test-sized), none")
     rep.add_argument("--workers", type=int, default=None, help="threads (default all cores)")
     rep.add_argument("--quiet", action="store_true", help="no progress on stderr")

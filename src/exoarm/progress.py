@@ -46,6 +46,7 @@ class Phase:
         self._last = self._t0
         self._bar = None
         self._task = None
+        self._first: tuple[float, int] | None = None
 
     def __enter__(self) -> Phase:
         self._t0 = self._last = time.perf_counter()
@@ -79,6 +80,8 @@ class Phase:
             if done <= self.done:
                 return
             self.done = min(int(done), self.total) if self.total else int(done)
+            if self._first is None:  # the rate counts from here: a compilation before
+                self._first = (time.perf_counter(), self.done)  # the first count is not work
             if not self.owner.enabled:
                 return
             if self._bar is not None:
@@ -100,9 +103,11 @@ class Phase:
         head = f"{self.name}: {_count(self.done)} of {_count(self.total)} {self.unit}"
         if self.done >= self.total:
             return f"{head} in {_duration(elapsed)}"
-        if self.done == 0:
+        if self._first is None or self.done == self._first[1] or now <= self._first[0]:
             return head
-        return f"{head}, {_duration(elapsed * (self.total - self.done) / self.done)} left"
+        t1, d1 = self._first
+        rate = (self.done - d1) / (now - t1)
+        return f"{head}, {_duration((self.total - self.done) / rate)} left"
 
     def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None,
                  tb: TracebackType | None) -> None:

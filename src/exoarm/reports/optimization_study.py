@@ -54,7 +54,7 @@ class StudySize:
 
 
 FULL = StudySize("full", grid=100, seeds=20, np_=50, generations=10, T=None)
-SHORT = StudySize("short", grid=40, seeds=5, np_=50, generations=10, T=None)
+SHORT = StudySize("short", grid=30, seeds=2, np_=50, generations=10, T=None)
 QUICK = StudySize("quick", grid=12, seeds=20, np_=6, generations=2, T=2.0)
 SIZES = {"full": FULL, "short": SHORT, "quick": QUICK}
 # converged for the objective: at 200 random gain pairs per reading RMS(e_F4) is within
@@ -119,11 +119,12 @@ def study_reading(model: Model, size: StudySize, workers: int | None = None, *,
     t0 = time.perf_counter()
     g = np.linspace(BOX[0][0], BOX[0][1], size.grid)
     pts = np.array([(h1, h2) for h2 in g for h1 in g])
-    with progress.phase(f"grid {where}".strip(), len(pts)) as phase:
+    with progress.phase(f"grid {where}".strip(), len(pts) + 1) as phase:
         shown.append(phase)
-        grid = evaluate(pts).reshape(size.grid, size.grid)  # grid[i, j]: H1 = g[j], H2 = g[i]
+        values = evaluate(np.vstack([pts, PAPER_POINT]))  # one batch, the paper's point too
         shown.clear()
-    at_paper = float(evaluate(np.array([PAPER_POINT]))[0])
+    grid = values[:-1].reshape(size.grid, size.grid)  # grid[i, j] at H1 = g[j], H2 = g[i]
+    at_paper = float(values[-1])
     i, j = np.unravel_index(np.nanargmin(np.where(np.isfinite(grid), grid, np.nan)),
                             grid.shape)
     t_grid = time.perf_counter() - t0
@@ -135,15 +136,15 @@ def study_reading(model: Model, size: StudySize, workers: int | None = None, *,
         "CMA-ES": lambda f, s: baselines.cma_es(f, BOX, size.budget, s),
         "random search": lambda f, s: baselines.random_search(f, BOX, size.budget, s),
     }
-    out: dict[str, Any] = {}
-    times = {}
-    for name, fn in methods.items():
-        t1 = time.perf_counter()
-        jobs = [lambda f, s=s, fn=fn: fn(f, s) for s in range(size.seeds)]
-        with progress.phase(f"{name} {where}".strip(), size.seeds * size.budget,
-                            "evaluations") as phase:
-            out[name] = _stats(run_together(jobs, evaluate, on_batch=phase.advance))
-        times[name] = time.perf_counter() - t1
+    t1 = time.perf_counter()
+    # every seed of every method in lockstep: their batches pool into one
+    jobs = [lambda f, s=s, fn=fn: fn(f, s) for fn in methods.values() for s in range(size.seeds)]
+    with progress.phase(f"optimizers {where}".strip(), len(jobs) * size.budget,
+                        "evaluations") as phase:
+        results = run_together(jobs, evaluate, on_batch=phase.advance)
+    out = {name: _stats(results[k * size.seeds:(k + 1) * size.seeds])
+           for k, name in enumerate(methods)}
+    times = {"optimizers": time.perf_counter() - t1}
     finite = grid[np.isfinite(grid)]
     return {
         "grid_n": size.grid, "grid_axis": g.tolist(), "grid": grid.tolist(),

@@ -135,7 +135,7 @@ def reproduce(out: str | Path, *, model: str = "paper2023", study: str = "short"
     study : {"short", "full", "quick", "none"}
         Size of the optimization study (:mod:`exoarm.reports.optimization_study`):
         ``full`` a 100 x 100 grid and 20 seeds of each method at the paper's settings
-        (550 evaluations), ``short`` a 40 x 40 grid and 5 seeds, ``quick`` a
+        (550 evaluations), ``short`` a 30 x 30 grid and 2 seeds, ``quick`` a
         test-sized variant (T = 2 s).
     workers : int, optional
         Threads for the study's batches (default all cores).

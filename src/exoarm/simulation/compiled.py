@@ -116,6 +116,11 @@ def _first_line(exc: Exception) -> str:
     return type(exc).__name__
 
 
+def ready(dispatcher: Any, args: tuple) -> bool:
+    """Whether ``dispatcher`` is compiled for ``args``, in this process or on disk."""
+    return _ready(dispatcher, tuple(numba.typeof(a) for a in args))
+
+
 def prepare_any(dispatcher: Any, candidates: Sequence[tuple[tuple, str]]) -> tuple:
     """Compile ``dispatcher`` for the first of ``candidates`` ((args, what), vector
     modes first) that compiles, and return those args.

@@ -22,7 +22,7 @@ from exoarm.physics.pack import pack, pack_batch
 from exoarm.resources import require, require_rows
 from exoarm.simulation import driver
 from exoarm.simulation.choice import inertia_angles, loop_choice, loop_choice_names
-from exoarm.simulation.compiled import prepare_any
+from exoarm.simulation.compiled import prepare_any, ready
 from exoarm.simulation.result import BatchResult, SimulationResult, SolverStats
 from exoarm.simulation.signals import N_CUFF_SIGNALS, N_JOINT_SIGNALS
 
@@ -188,8 +188,12 @@ def simulate_batch(model: Model,
         rest = (Pg, *out, threads, Q)
         candidates = [((sys, 0.0, VECTOR, *rest), "one-run-per-thread"),
                       ((sys, 0.0, 0.0, *rest), "one-instant")]
-        if lanes and len(idx) > threads:
-            candidates.insert(0, ((sys, VECTOR, VECTOR, *rest), "batch"))
+        in_vectors = ((sys, VECTOR, VECTOR, *rest), "batch")
+        if lanes and (len(idx) > threads or (len(idx) > 1 and ready(driver.batch, in_vectors[0])
+                                             and not ready(driver.batch, candidates[0][0]))):
+            # a small batch goes one run per thread, unless that means compiling a kernel
+            # when the lane kernel is at hand (the same numbers either way)
+            candidates.insert(0, in_vectors)
         args = prepare_any(driver.batch, candidates)
         in_lanes = in_lanes and args[1] is VECTOR
         previous = numba.get_num_threads()
