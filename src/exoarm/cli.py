@@ -56,6 +56,7 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     from exoarm.optimization.objectives import parse_objective, parse_variables
     from exoarm.optimization.plots import convergence_plot, landscape_plot
     from exoarm.optimization.tune import tune
+    from exoarm.progress import Progress
     from exoarm.resources import require_rows
     from exoarm.runfolder import run_folder, write_json
 
@@ -77,9 +78,10 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     require_rows(args.np * (args.generations + 1), "--np x (--generations + 1)")
     if len(variables) == 2:
         require_rows(args.landscape ** 2, f"--landscape {args.landscape}")
+    phases = Progress(enabled=False if args.quiet else None)
     result = tune(model, variables, objective, np_=args.np, generations=args.generations,
                   seed=args.seed, store=args.store, workers=args.workers,
-                  progress=None if not args.quiet else (lambda line: None))
+                  progress=None if not args.quiet else (lambda line: None), phases=phases)
     out = Path(args.out) if args.out else Path("runs") / f"optimize-{model.name}"
     with run_folder(out) as tmp:
         summary = {**result.summary(), "objective": objective.text, "np": args.np,
@@ -94,8 +96,11 @@ def cmd_optimize(args: argparse.Namespace) -> int:
             gx = np.linspace(variables[0].low, variables[0].high, args.landscape)
             gy = np.linspace(variables[1].low, variables[1].high, args.landscape)
             pts = np.array([(x, y) for y in gy for x in gx])
-            with Evaluator(model, variables, objective, args.workers) as ev:
-                vals = np.array([e.objective for e in ev.evaluate(pts)])
+            with Evaluator(model, variables, objective, args.workers) as ev, \
+                    phases.phase(f"landscape {args.landscape} x {args.landscape}",
+                                 len(pts)) as phase:
+                vals = np.array([e.objective for e in ev.evaluate(
+                    pts, on_result=lambda i, e: phase.advance())])
             landscape_plot(variables, gx, gy, vals.reshape(len(gy), len(gx)), result.X,
                            list(result.best.values()), tmp / "landscape.png", objective.text)
     if args.json:

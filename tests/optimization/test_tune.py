@@ -157,6 +157,9 @@ def test_optimize_writes_its_run_folder(tmp_path):
     assert res["evaluations"] == 18 and len(res["best_per_generation"]) == 3
     assert res["metrics"]["n_samples"] == 1001
     assert "generation 2/2" in err and "left" in err  # progress lines
+    assert "exoarm: BCMO: 18 evaluations\n" in err  # the phases, in a log
+    assert "exoarm: BCMO: 18 of 18 evaluations in " in err
+    assert "exoarm: landscape 4 x 4: 16 of 16 runs in " in err
     ev = evaluations(tmp_path / "o")
     assert ev.shape == (18, 3) and np.min(ev[:, 2]) == pytest.approx(res["best_objective"])
     for name in ("best.json", "convergence.png", "landscape.png"):

@@ -17,6 +17,7 @@ from exoarm.optimization.bcmo import BCMO
 from exoarm.optimization.evaluator import Evaluation, Evaluator
 from exoarm.optimization.objectives import Objective, Variable
 from exoarm.optimization.store import Store
+from exoarm.progress import QUIET, Progress
 
 
 @dataclass(frozen=True)
@@ -71,7 +72,8 @@ def run_config(model: Model, variables: Sequence[Variable], objective: Objective
 def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, np_: int = 50,
          generations: int = 10, seed: int = 0, store: str | Path | None = None,
          workers: int | None = None,
-         progress: Callable[[str], None] | None = None) -> TuneResult:
+         progress: Callable[[str], None] | None = None,
+         phases: Progress = QUIET) -> TuneResult:
     """Minimise ``objective`` over the variables' box with BCMO.
 
     Parameters
@@ -86,7 +88,9 @@ def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, n
     workers : int, optional
         Simulation processes (default all cores).
     progress : callable, optional
-        Receives one line per batch (default: print to stderr).
+        Receives one line per generation (default: print to stderr).
+    phases : Progress, optional
+        Shows the evaluations done and the time left (a bar on a terminal).
 
     Returns
     -------
@@ -110,7 +114,8 @@ def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, n
     done = 0
     ranked = 0
     try:
-        with Evaluator(model, variables, objective, workers) as ev:
+        with Evaluator(model, variables, objective, workers) as ev, \
+                phases.phase("BCMO", total, "evaluations") as phase:
             while not opt.done:
                 pts = opt.ask()
                 vals = np.empty(len(pts))
@@ -135,6 +140,7 @@ def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, n
                                todo: list[int] = todo) -> None:
                         if db:
                             db.write(base + todo[k], e)
+                        phase.advance()
 
                     results = ev.evaluate(pts[todo], on_result=record)
                     for k, e in zip(todo, results, strict=True):
@@ -148,6 +154,7 @@ def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, n
                     vals[i] = e.objective
                 opt.tell(vals)
                 done += len(pts)
+                phase.update(done)
                 Xs.append(pts)
                 Fs.append(vals)
                 if len(opt.best_history) > ranked:  # a population was just ranked
