@@ -25,9 +25,16 @@ ARGS = ["optimize", "paper2023", "--vars", "controller.H1=1:500,controller.H2=1:
         "--set", "solver.rtol=1e-6", "--set", "solver.atol=1e-6"]
 
 
+def _interruptible() -> None:
+    # a shell that starts the suite in the background makes its children ignore SIGINT,
+    # and Python then installs no KeyboardInterrupt handler: give the child the default
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def cli(*args: str, cwd: Path) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "exoarm.cli", *args], cwd=cwd,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_interruptible)
 
 
 def stored(path: Path) -> int:
