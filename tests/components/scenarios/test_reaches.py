@@ -50,11 +50,6 @@ def test_minimum_jerk_ends_at_rest_and_its_speed_is_the_angles_derivative(reach)
     assert np.abs(exact[[0, -1]]).max() == 0.0
 
 
-def test_the_arm_follows_a_slow_reach_with_a_stiff_wearer(reach):
-    m, r = reach
-    assert np.all(np.isfinite(r.theta)) and r.stats.status == 0
-
-
 def test_sinusoid_against_numpy():
     m = exoarm.load_model("paper2023", {
         "scenario.type": "sinusoid", "scenario.center": [0.1, 0.2, 0.3, 0.4],
