@@ -54,6 +54,7 @@ class Phase:
             return self
         if self.owner.terminal:
             from rich.console import Console
+            from rich.markup import escape
             from rich.progress import (
                 BarColumn,
                 MofNCompleteColumn,
@@ -67,9 +68,10 @@ class Phase:
                                  MofNCompleteColumn(), TextColumn(self.unit),
                                  TimeElapsedColumn(), TextColumn("left"),
                                  TimeRemainingColumn(),
-                                 console=Console(file=self.owner.stream), transient=False)
+                                 console=Console(file=self.owner.stream), transient=False,
+                                 redirect_stdout=False)
             self._bar.start()
-            self._task = self._bar.add_task(self.name, total=self.total or None)
+            self._task = self._bar.add_task(escape(self.name), total=self.total or None)
         else:
             self.owner.say(f"{self.name}: {_count(self.total)} {self.unit}")
         return self
@@ -77,24 +79,29 @@ class Phase:
     def update(self, done: int) -> None:
         """Set the count done so far (it never goes back)."""
         with self._lock:
-            if done <= self.done:
-                return
-            self.done = min(int(done), self.total) if self.total else int(done)
-            if self._first is None:  # the rate counts from here: a compilation before
-                self._first = (time.perf_counter(), self.done)  # the first count is not work
-            if not self.owner.enabled:
-                return
-            if self._bar is not None:
-                self._bar.update(self._task, completed=self.done)
-                return
-            now = time.perf_counter()
-            if now - self._last >= self.owner.every and self.done < self.total:
-                self._last = now
-                self.owner.say(self.line(now))
+            self._set(done)
 
     def advance(self, n: int = 1) -> None:
         """Count n more done."""
-        self.update(self.done + n)
+        with self._lock:
+            self._set(self.done + n)
+
+    def _set(self, done: int) -> None:
+        """:meth:`update`, with the lock held."""
+        if done <= self.done:
+            return
+        self.done = min(int(done), self.total) if self.total else int(done)
+        if self._first is None:  # the rate counts from here: a compilation before
+            self._first = (time.perf_counter(), self.done)  # the first count is not work
+        if not self.owner.enabled:
+            return
+        if self._bar is not None:
+            self._bar.update(self._task, completed=self.done)
+            return
+        now = time.perf_counter()
+        if now - self._last >= self.owner.every and self.done < self.total:
+            self._last = now
+            self.owner.say(self.line(now))
 
     def line(self, now: float | None = None) -> str:
         """The phase as one line: counts and the time left (or taken, once done)."""

@@ -80,3 +80,44 @@ def test_an_error_of_the_objective_reaches_every_job():
 
     with pytest.raises(ValueError, match="objective broke"):
         run_together([lambda obj: obj(np.zeros((1, 1)))] * 3, f)
+
+
+def _within(seconds, fn, *args, **kw):
+    """fn(*args) in a thread; fails instead of hanging the suite on a deadlock."""
+    import threading
+
+    out = {}
+
+    def go():
+        try:
+            out["value"] = fn(*args, **kw)
+        except BaseException as exc:
+            out["error"] = exc
+
+    t = threading.Thread(target=go, daemon=True)
+    t.start()
+    t.join(seconds)
+    assert not t.is_alive(), "run_together did not return"
+    return out
+
+
+def test_a_failing_progress_report_stops_no_job():
+    calls = []
+
+    def report(n):
+        calls.append(n)
+        if len(calls) == 1:
+            raise BrokenPipeError("stderr closed")
+
+    jobs = [lambda obj, k=k: [float(obj(np.full((1, 1), float(k)))[0]) for _ in range(3)]
+            for k in range(3)]
+    out = _within(30, run_together, jobs, lambda pts: pts[:, 0], on_batch=report)
+    assert isinstance(out.get("error"), BrokenPipeError)  # reported once all jobs ended
+    assert calls == [3, 3, 3]  # and every batch was still evaluated
+
+
+def test_a_wrong_number_of_values_is_an_error_not_a_short_slice():
+    out = _within(30, run_together, [lambda obj: obj(np.zeros((2, 1)))] * 2,
+                  lambda pts: pts[:1, 0])
+    assert isinstance(out.get("error"), ValueError)
+    assert "returned 1 values for 4 points" in str(out["error"])

@@ -38,6 +38,8 @@ class _Pool:
         self.cond = threading.Condition()
         self.waiting: list[_Request] = []
         self.batches = 0
+        self.cancelled = False
+        self.report_error: BaseException | None = None  # of on_batch, raised at the end
 
     def _flush_locked(self) -> None:
         """Called with the lock held when every active job waits: evaluate their points
@@ -47,9 +49,14 @@ class _Pool:
         self.cond.release()
         try:
             try:
+                if self.cancelled:
+                    raise KeyboardInterrupt
                 values = np.asarray(self.evaluate(np.vstack([r.pts for r in reqs])),
                                     dtype=float).reshape(-1)
                 error = None
+                if values.shape[0] != sum(sizes):
+                    raise ValueError(f"the objective returned {values.shape[0]} values "
+                                     f"for {sum(sizes)} points")
             except BaseException as exc:  # handed to every waiting job
                 values, error = None, exc
         finally:
@@ -61,9 +68,12 @@ class _Pool:
             r.error = error
             start += n
         self.batches += 1
-        if self.on_batch is not None and error is None:
-            self.on_batch(sum(sizes))
         self.cond.notify_all()
+        if self.on_batch is not None and error is None:
+            try:
+                self.on_batch(sum(sizes))
+            except Exception as exc:  # a report that fails (a closed stderr) stops no job
+                self.report_error = self.report_error or exc
 
     def ask(self, pts: np.ndarray) -> np.ndarray:
         req = _Request(np.atleast_2d(np.asarray(pts, dtype=float)))
@@ -100,8 +110,8 @@ def run_together(jobs: Sequence[Callable[[Batch], R]], evaluate: Batch, *,
     Returns
     -------
     list
-        The jobs' results, in order. The first exception of a job is raised once all
-        jobs have ended.
+        The jobs' results, in order. Once all jobs have ended, the exception of the
+        first job (by index) that raised one is raised, else one of ``on_batch``.
     """
     pool = _Pool(evaluate, len(jobs), on_batch)
     results: list[R | None] = [None] * len(jobs)
@@ -118,9 +128,17 @@ def run_together(jobs: Sequence[Callable[[Batch], R]], evaluate: Batch, *,
     threads = [threading.Thread(target=work, args=(i,), daemon=True) for i in range(len(jobs))]
     for t in threads:
         t.start()
-    for t in threads:
-        t.join()
+    try:
+        for t in threads:
+            t.join()
+    except KeyboardInterrupt:  # no new batch starts; the one running ends, then all jobs
+        pool.cancelled = True
+        for t in threads:
+            t.join(timeout=60.0)
+        raise
     for e in errors:
         if e is not None:
             raise e
+    if pool.report_error is not None:
+        raise pool.report_error
     return results  # type: ignore[return-value]

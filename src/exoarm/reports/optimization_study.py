@@ -114,7 +114,7 @@ def study_reading(model: Model, size: StudySize, workers: int | None = None, *,
     shown: list[Any] = []  # the grid's phase while the grid runs: its runs so far
     evaluate = objective_batch(model, workers,
                                progress=lambda n: shown[0].update(n) if shown else None)
-    require_rows(size.grid ** 2 + size.seeds * size.budget,
+    require_rows(size.grid ** 2 + 1 + 4 * size.seeds * size.budget,
                  f"study {size.name!r} (grid {size.grid} x {size.grid}, {size.seeds} seeds)")
     t0 = time.perf_counter()
     g = np.linspace(BOX[0][0], BOX[0][1], size.grid)

@@ -27,6 +27,9 @@ def publish(run: str | Path, docs: str | Path) -> Path:
     if not report.is_file():
         raise ExoarmError(f"{report}: no such file (run `exoarm reproduce --out {run}`)")
     text = report.read_text(encoding="utf-8")
+    missing = [m.group(2) for m in IMAGE.finditer(text) if not (run / m.group(2)).is_file()]
+    if missing:
+        raise ExoarmError(f"{run}: {missing[0]}: no such figure (the report shows it)")
     figures = docs / "reproduction"
     if figures.exists():
         shutil.rmtree(figures)

@@ -205,18 +205,22 @@ def findings(rows: list[dict[str, Any]], study: dict[str, Any] | None) -> list[s
     ratios = [max(r["claims"]["track_ratio"]) for r in converged]
     moves = [abs(row(r["reading"], "ode45 default")["claims"]["rms_eF4"]
                  - r["claims"]["rms_eF4"]) for r in converged]
+    matches = printed["claims"]["rms_eF4_matches"] or conv["claims"]["rms_eF4_matches"]
+    h1, h2 = (f"{g:g}" for g in PAPER_GAINS)
     lines = [
-        f"- RMS(e_F4) at the paper's gains (H1 = 101, H2 = 343) is "
+        f"- RMS(e_F4) at the paper's gains (H1 = {h1}, H2 = {h2}) is "
         f"{printed['claims']['rms_eF4']:.3f} N as the paper ran it (as printed, ode45 "
-        f"defaults) and {conv['claims']['rms_eF4']:.3f} N converged, not the printed "
-        f"{PAPER_RMS_EF4} N; {_range([r['claims']['rms_eF4'] for r in converged])} N "
+        f"defaults) and {conv['claims']['rms_eF4']:.3f} N converged; the paper prints "
+        f"{PAPER_RMS_EF4} N ({'matched' if matches else 'not matched'}); "
+        f"{_range([r['claims']['rms_eF4'] for r in converged])} N "
         f"converged over the {n} readings.",
         f"- The joint angles converge to 0.25 rad under {holds['converges']} of {n} readings "
         f"(largest final error {_range(finals, '.3f', ' rad')}).",
         f"- The link forces track their desired values under {holds['tracks']} of {n} "
         f"readings (worst RMS(e_F)/RMS(F_ds) of a link {_range(ratios, '.2f')}).",
-        f"- ode45's default tolerance is not converged: RMS(e_F4) moves by "
-        f"{_range(moves)} N between it and the converged tolerance.",
+        f"- ode45's default tolerance is "
+        f"{'not converged' if max(moves) >= 0.005 else 'converged to 0.005 N'}: RMS(e_F4) "
+        f"moves by {_range(moves)} N between it and the converged tolerance.",
     ]
     if study is None:
         lines.append("- The optimization study was not run (`--study none`).")
@@ -227,8 +231,8 @@ def findings(rows: list[dict[str, Any]], study: dict[str, Any] | None) -> list[s
     ranks = [rd["paper_point_rank"] for rd in rds]
     lines.append(
         f"- {near} of {runs} BCMO runs of the study (all readings) end within "
-        f"±{study['near']:g} of (101, 343); the point ranks {_range(ranks, 'd')} of "
-        f"{rds[0]['grid_size']:,} on the study's grid, whose minima are "
+        f"±{study['near']:g} of ({h1}, {h2}); its value ranks {_range(ranks, 'd')} among "
+        f"the {rds[0]['grid_size']:,} values of the study's grid, whose minima are "
         f"{_range([rd['grid_min'] for rd in rds], '.4f')} N "
         f"(study `{study['size']['name']}`).")
     return lines

@@ -147,6 +147,7 @@ class SimulationResult:
 def _grid_signals(result: SimulationResult) -> dict[str, np.ndarray]:
     from exoarm._simd import VECTOR
     from exoarm.physics.pack import pack
+    from exoarm.resources import require
     from exoarm.simulation.choice import loop_choice
     from exoarm.simulation.compiled import prepare_any
     from exoarm.simulation.signals import (
@@ -161,6 +162,7 @@ def _grid_signals(result: SimulationResult) -> dict[str, np.ndarray]:
     N = result.t.shape[0]
     n, nc = result.model.n_joints, len(result.model.cuffs)
     width = N_CUFF_SIGNALS * nc + N_JOINT_SIGNALS * n
+    require(16.0 * N * width, f"scenario.T / solver.dt: output signals of {N:,} samples")
     O = np.full((N, width), np.nan)
     rows = np.flatnonzero(np.all(np.isfinite(result.states), axis=1))
     O_ok = np.empty((rows.size, width))

@@ -24,7 +24,6 @@ from exoarm.simulation import driver
 from exoarm.simulation.choice import inertia_angles, loop_choice, loop_choice_names
 from exoarm.simulation.compiled import prepare_any, ready
 from exoarm.simulation.result import BatchResult, SimulationResult, SolverStats
-from exoarm.simulation.signals import N_CUFF_SIGNALS, N_JOINT_SIGNALS
 
 
 def _message(model: Model, status: int, info: np.ndarray, p: np.ndarray | None = None) -> str:
@@ -76,8 +75,8 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
         model = model.with_overrides(overrides)
     samples = model.scenario.T / model.solver.dt + 1.0
     n, nc = model.n_joints, len(model.cuffs)
-    width = 1 + 3 * n + 3 * (N_CUFF_SIGNALS * nc + N_JOINT_SIGNALS * n)  # t, y, outputs
-    require(8.0 * samples * width, f"scenario.T / solver.dt: {samples:.4g} output samples")
+    # the states and times of the grid (the output signals are checked when asked for)
+    require(8.0 * samples * (1 + 3 * n), f"scenario.T / solver.dt: {samples:.4g} output samples")
     P = pack(model)[None, :]
     N = int(round(model.scenario.T / model.solver.dt))
     ny = int(P[0, L.N_STATE])
@@ -159,6 +158,8 @@ def simulate_batch(model: Model,
     BatchResult
         Metrics per run; a run that fails scores +inf and keeps its message.
     """
+    if not isinstance(overrides, Mapping):
+        overrides = list(overrides)  # any iterable of rows
     count = (len(overrides) if not isinstance(overrides, Mapping)
              else max((len(v) for v in overrides.values()), default=0))
     require_rows(count, "simulate_batch")
@@ -189,7 +190,8 @@ def simulate_batch(model: Model,
         candidates = [((sys, 0.0, VECTOR, *rest), "one-run-per-thread"),
                       ((sys, 0.0, 0.0, *rest), "one-instant")]
         in_vectors = ((sys, VECTOR, VECTOR, *rest), "batch")
-        if lanes and (len(idx) > threads or (len(idx) > 1 and ready(driver.batch, in_vectors[0])
+        if lanes and (len(idx) > threads or (1 < len(idx) <= 4 and threads <= 4
+                                             and ready(driver.batch, in_vectors[0])
                                              and not ready(driver.batch, candidates[0][0]))):
             # a small batch goes one run per thread, unless that means compiling a kernel
             # when the lane kernel is at hand (the same numbers either way)
