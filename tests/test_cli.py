@@ -79,3 +79,12 @@ def test_version_and_every_help_ends_with_an_example(tmp_path):
         assert p.returncode == 0
         last = p.stdout.rstrip().splitlines()[-1].strip()
         assert last.startswith("exoarm "), (command, last)
+
+
+def test_the_version_is_the_projects():
+    import tomllib
+
+    import exoarm
+
+    project = tomllib.loads((Path(__file__).parents[1] / "pyproject.toml").read_text())
+    assert exoarm.__version__ == project["project"]["version"]

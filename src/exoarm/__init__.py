@@ -4,6 +4,8 @@ The pipeline is model file -> :class:`Model` -> :func:`simulate` -> metrics ->
 figures and reports. Every public name is listed in ``__all__``.
 """
 
+from importlib import metadata as _metadata
+
 from exoarm import components as _components  # noqa: F401 (registers the built-in types)
 from exoarm import vec
 from exoarm.components.registry import (
@@ -23,7 +25,10 @@ from exoarm.simulation import methods as _methods  # noqa: F401 (registers the m
 from exoarm.simulation.result import BatchResult, SimulationResult, SolverStats
 from exoarm.simulation.simulate import simulate, simulate_batch
 
-__version__ = "0.2.0"
+try:  # the one version is pyproject.toml's, as installed
+    __version__ = _metadata.version("exoarm")
+except _metadata.PackageNotFoundError:  # a source tree that was never installed
+    __version__ = "0+unknown"
 
 __all__ = [
     "BatchResult",

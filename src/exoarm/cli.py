@@ -119,6 +119,10 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from exoarm.reports.reproduce import reproduce
 
     out = Path(args.out)
+    if args.quiet:
+        from exoarm.simulation import compiled
+
+        compiled.quiet = True  # the compile notices too
     reproduce(out, model=args.model, study=args.study, workers=args.workers,
               progress=Progress(enabled=False if args.quiet else None))
     print(f"wrote {out}/report.md")
@@ -190,7 +194,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="optimization study: short (30 x 30 grid, 2 seeds; the default), "
                           "full (100 x 100 grid, 20 seeds), quick (test-sized), none")
     rep.add_argument("--workers", type=int, default=None, help="threads (default all cores)")
-    rep.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    rep.add_argument("--quiet", action="store_true",
+                     help="no progress or compile notices on stderr")
     rep.set_defaults(func=cmd_reproduce)
     return parser
 
