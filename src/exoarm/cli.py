@@ -61,7 +61,7 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     from exoarm.runfolder import run_folder, write_json
 
     model = load_model(args.model, _overrides(args.set))
-    variables = parse_variables(args.vars)
+    variables = parse_variables(args.vars, model)
     objective = parse_objective(args.objective, len(model.cuffs))
     for v in variables:  # every variable must be a numeric field the model accepts
         for value in (v.low, v.high):
@@ -168,7 +168,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="shipped model name or TOML path (default paper2023)")
     opt.add_argument("--vars", required=True, metavar="PATH=LO:HI,...",
                      help="fields to tune with bounds, e.g. "
-                          "controller.H1=1:500,controller.H2=1:500")
+                          "controller.H1=1:500,controller.H2=1:500; a bare PATH takes the "
+                          "bounds its component declares")
     opt.add_argument("--np", type=int, default=50, help="population size NP (default 50)")
     opt.add_argument("--generations", type=int, default=10, help="MaxGen (default 10)")
     opt.add_argument("--objective", default="rms_eF4",

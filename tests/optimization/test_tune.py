@@ -196,3 +196,14 @@ def test_a_point_the_model_rejects_does_not_spoil_its_chunk(paper):
     for e in (got[0], got[2]):
         single = exoarm.simulate(model, overrides={"cuffs.4.Fmax": e.x[0]})
         assert e.objective == single.metrics.rms_eF[3]
+
+
+def test_a_bare_path_takes_the_bounds_its_component_declares(paper):
+    v = parse_variables("controller.H1, controller.H2=2:3", paper)
+    assert [(x.path, x.low, x.high) for x in v] == [("controller.H1", 1.0, 500.0),
+                                                   ("controller.H2", 2.0, 3.0)]
+    for bare in ("cuffs.2.K", "solver.rtol", "scenario.T"):  # nothing declared there
+        with pytest.raises(exoarm.ModelError, match=f"--vars '{bare}': no tuning bounds"):
+            parse_variables(bare, paper)
+    with pytest.raises(exoarm.ModelError, match="expected PATH=LOW:HIGH"):
+        parse_variables("controller.H1")  # without a model, bounds are required

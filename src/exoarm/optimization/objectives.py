@@ -20,6 +20,8 @@ from typing import Any
 import numpy as np
 
 from exoarm.errors import ModelError
+from exoarm.model.components import KINDS, registered
+from exoarm.model.params import Model
 
 _TERM = re.compile(r"^\s*(?:([0-9.eE+-]+)\s*\*\s*)?([A-Za-z_][A-Za-z0-9_]*)\s*$")
 
@@ -84,10 +86,30 @@ class Variable:
     high: float
 
 
-def parse_variables(text: str) -> tuple[Variable, ...]:
-    """Parse ``--vars controller.H1=1:500,controller.H2=1:500``."""
+def declared_bounds(model: Model, path: str) -> tuple[float, float] | None:
+    """The tuning bounds a component declares for the parameter at ``path``
+    (``controller.H1``, ``cuffs.2.K``), or None."""
+    parts = path.split(".")
+    section = "human" if parts[0] == "cuffs" else parts[0]
+    if section not in KINDS or KINDS[section][0] != section or section == "dynamics":
+        return None
+    spec = registered(section, getattr(model, section).type)
+    param = spec.param(parts[-1]) if spec is not None else None
+    return None if param is None or param.tune is None else tuple(param.tune)
+
+
+def parse_variables(text: str, model: Model | None = None) -> tuple[Variable, ...]:
+    """Parse ``--vars controller.H1=1:500,controller.H2=1:500``; with a model, a bare
+    ``PATH`` takes the bounds its component declares (``Param(..., tune=(lo, hi))``)."""
     out = []
     for item in text.split(","):
+        if model is not None and "=" not in item and item.strip():
+            bounds = declared_bounds(model, item.strip())
+            if bounds is None:
+                raise ModelError(f"--vars {item.strip()!r}: no tuning bounds declared for "
+                                 "it; write PATH=LOW:HIGH")
+            out.append(Variable(item.strip(), float(bounds[0]), float(bounds[1])))
+            continue
         if "=" not in item or ":" not in item.split("=", 1)[1]:
             raise ModelError(f"--vars {item.strip()!r}: expected PATH=LOW:HIGH")
         path, rng = (s.strip() for s in item.split("=", 1))
