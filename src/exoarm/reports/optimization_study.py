@@ -65,10 +65,9 @@ STUDY_TOL = {"solver.rtol": 1e-8, "solver.atol": 1e-8}
 
 
 def objective_batch(model: Model, workers: int | None = None,
-                    progress: Callable[[int], None] | None = None,
-                    ) -> Callable[[np.ndarray], np.ndarray]:
-    """(k, 2) gain pairs -> RMS(e_F4) (N) of each, +inf for a failed run; ``progress``
-    receives the runs finished so far in each call (see :func:`simulate_batch`).
+                    ) -> Callable[..., np.ndarray]:
+    """(k, 2) gain pairs -> RMS(e_F4) (N) of each, +inf for a failed run; a call's
+    ``progress=`` receives the runs it has finished so far (see :func:`simulate_batch`).
 
     A simulation is a deterministic function of its gains, so a pair met before is
     answered from memory and each new pair is simulated once: BCMO clips its moves to
@@ -77,7 +76,8 @@ def objective_batch(model: Model, workers: int | None = None,
     """
     seen: dict[tuple[float, float], float] = {}
 
-    def evaluate(pts: np.ndarray) -> np.ndarray:
+    def evaluate(pts: np.ndarray,
+                 progress: Callable[[int], None] | None = None) -> np.ndarray:
         pts = np.atleast_2d(np.asarray(pts, dtype=float))
         keys = [(float(h1), float(h2)) for h1, h2 in pts]
         new = list(dict.fromkeys(k for k in keys if k not in seen))
@@ -111,18 +111,15 @@ def study_reading(model: Model, size: StudySize, workers: int | None = None, *,
                   progress: Progress = QUIET, where: str = "") -> dict[str, Any]:
     """The whole study for one model (one reading); ``where`` names it in the progress
     phases ("3/4 (as printed)")."""
-    shown: list[Any] = []  # the grid's phase while the grid runs: its runs so far
-    evaluate = objective_batch(model, workers,
-                               progress=lambda n: shown[0].update(n) if shown else None)
+    evaluate = objective_batch(model, workers)
     require_rows(size.grid ** 2 + 1 + 4 * size.seeds * size.budget,
                  f"study {size.name!r} (grid {size.grid} x {size.grid}, {size.seeds} seeds)")
     t0 = time.perf_counter()
     g = np.linspace(BOX[0][0], BOX[0][1], size.grid)
     pts = np.array([(h1, h2) for h2 in g for h1 in g])
     with progress.phase(f"grid {where}".strip(), len(pts) + 1) as phase:
-        shown.append(phase)
-        values = evaluate(np.vstack([pts, PAPER_POINT]))  # one batch, the paper's point too
-        shown.clear()
+        # one batch, the paper's point too
+        values = evaluate(np.vstack([pts, PAPER_POINT]), progress=phase.update)
     grid = values[:-1].reshape(size.grid, size.grid)  # grid[i, j] at H1 = g[j], H2 = g[i]
     at_paper = float(values[-1])
     i, j = np.unravel_index(np.nanargmin(np.where(np.isfinite(grid), grid, np.nan)),

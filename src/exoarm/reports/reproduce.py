@@ -275,7 +275,7 @@ def _report(summary: dict[str, Any], rows: list[dict[str, Any]],
         "",
         "## Findings",
         "",
-        *findings(rows, study),
+        *summary["findings"],
         "",
         "Paper: T. C. Nguyen, A. D. Nguyen, M. Parnichkun, M. T. T. Phan, *Feedback hybrid "
         "force and position control of an upper limb exoskeleton to support human movement*, "

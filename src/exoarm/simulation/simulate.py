@@ -73,12 +73,11 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
     """
     if overrides:
         model = model.with_overrides(overrides)
-    samples = model.scenario.T / model.solver.dt + 1.0
+    N = int(round(model.scenario.T / model.solver.dt))
     n, nc = model.n_joints, len(model.cuffs)
     # the states and times of the grid (the output signals are checked when asked for)
-    require(8.0 * samples * (1 + 3 * n), f"scenario.T / solver.dt: {samples:.4g} output samples")
+    require(8.0 * (N + 1) * (1 + 3 * n), f"scenario.T / solver.dt: {N + 1:.4g} output samples")
     P = pack(model)[None, :]
-    N = int(round(model.scenario.T / model.solver.dt))
     ny = int(P[0, L.N_STATE])
     Y = np.full((1, N + 1, ny), np.nan)
     acc = np.zeros((1, L.ACC_SIZE))
@@ -112,12 +111,17 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
 
 def _as_rows(overrides: Sequence[Mapping[str, Any]] | Mapping[str, Sequence[Any]]
              ) -> list[dict[str, Any]]:
+    """The rows of a batch, refused before they are built if they would not fit."""
     if isinstance(overrides, Mapping):
         lengths = {len(v) for v in overrides.values()}
-        if len(lengths) != 1:
+        if len(lengths) > 1:
             raise ValueError("simulate_batch: every override column needs the same length")
+        count = lengths.pop() if lengths else 0
+        require_rows(count, "simulate_batch")
         keys = list(overrides)
-        return [{k: _plain(overrides[k][i]) for k in keys} for i in range(lengths.pop())]
+        return [{k: _plain(overrides[k][i]) for k in keys} for i in range(count)]
+    overrides = list(overrides)  # any iterable of rows
+    require_rows(len(overrides), "simulate_batch")
     return [{k: _plain(v) for k, v in row.items()} for row in overrides]
 
 
@@ -158,11 +162,6 @@ def simulate_batch(model: Model,
     BatchResult
         Metrics per run; a run that fails scores +inf and keeps its message.
     """
-    if not isinstance(overrides, Mapping):
-        overrides = list(overrides)  # any iterable of rows
-    count = (len(overrides) if not isinstance(overrides, Mapping)
-             else max((len(v) for v in overrides.values()), default=0))
-    require_rows(count, "simulate_batch")
     rows = _as_rows(overrides)
     if not rows:
         raise ValueError("simulate_batch: no runs given")
