@@ -19,7 +19,7 @@ MAX_JOINTS = 7
 MAX_ROWS = 14
 MAX_CUFFS = 8
 MAX_MASSES = 16
-MAX_STATE = 3 * MAX_JOINTS          # angles, speeds, armature currents
+MAX_STATE = 4 * MAX_JOINTS          # angles, speeds, armature currents, controller states
 MAX_STAGES = 8                      # Runge-Kutta stages of any shipped method
 
 
@@ -82,7 +82,8 @@ def _offsets(sizes: list[tuple[str, int]]) -> tuple[dict[str, int], int]:
 
 _P, SIZE = _offsets([
     ("N_JOINTS", 1), ("N_ROWS", 1), ("N_CUFFS", 1), ("N_MASSES", 1), ("N_STATE", 1),
-    ("BEFORE_SWITCH", 1), ("HAS_INDUCTANCE", 1),
+    ("BEFORE_SWITCH", 1), ("HAS_INDUCTANCE", 1), ("LAW", 1), ("LAW_DRIVE", 1),
+    ("LAW_READS", 1),
     ("GRAVITY", 3),
     ("DH", MAX_ROWS * DH_STRIDE),
     ("MASSES", MAX_MASSES * MASS_STRIDE),
@@ -105,6 +106,10 @@ N_MASSES = _P["N_MASSES"]
 N_STATE = _P["N_STATE"]                # length of the state vector
 BEFORE_SWITCH = _P["BEFORE_SWITCH"]    # 0 open, 1 shorted
 HAS_INDUCTANCE = _P["HAS_INDUCTANCE"]  # 1 if some L_a > 0: currents are states
+LAW = _P["LAW"]                        # code of a built-in controller type (LAW_CODES)
+LAW_DRIVE = _P["LAW_DRIVE"]            # 1 if u_C goes through the inverse motor model
+LAW_READS = _P["LAW_READS"]            # bits: READS_U_E, READS_U_F (signals the law reads)
+READS_U_E, READS_U_F = 1, 2
 GRAVITY = _P["GRAVITY"]                # m/s^2, base frame
 DH = _P["DH"]
 MASSES = _P["MASSES"]
@@ -142,7 +147,8 @@ STEP_CONTROL = _P["STEP_CONTROL"]      # 0 adaptive, 1 fixed steps
 
 # The columns that define a batch's structure: rows that agree on them can share SIMD
 # lanes (one loop over joints, rows, cuffs and masses for all lanes).
-STRUCTURE = ([N_JOINTS, N_ROWS, N_CUFFS, N_MASSES, N_STATE, BEFORE_SWITCH, HAS_INDUCTANCE]
+STRUCTURE = ([N_JOINTS, N_ROWS, N_CUFFS, N_MASSES, N_STATE, BEFORE_SWITCH, HAS_INDUCTANCE,
+              LAW, LAW_DRIVE, LAW_READS]
              + [DH + DH_STRIDE * r + Dh.IS_JOINT for r in range(MAX_ROWS)]
              + [CUFFS + CUFF_STRIDE * c + f for c in range(MAX_CUFFS)
                 for f in (Cuff.LINK, Cuff.JOINT)]

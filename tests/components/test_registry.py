@@ -168,7 +168,7 @@ def test_a_file_of_the_users_types_can_be_retyped_by_overrides(tmp_path):
     exoarm.Param("H1", "", "force gain"), exoarm.Param("H2", "N m/rad", "position gain")])
 def unpacking_hybrid(s, H1, H2):
     """The hybrid law, reading its signals by unpacking, not by name."""
-    t, th, om, th_ds, om_ds, th_err, om_err, grav, fric, u_E, u_F = s
+    t, th, om, th_ds, om_ds, th_err, om_err, grav, fric, u_E, u_F, state = s
     return H1 * u_E + H2 * th_err
 
 

@@ -63,6 +63,7 @@ def component(kind: str, name: str, *, params: Sequence[Param] = (),
               derive: Callable[[Mapping[str, Any], Any], Mapping[str, Any]] | None = None,
               check: Callable[[Any], tuple[str, str] | None] | None = None,
               settings: Mapping[str, Any] | None = None,
+              drive: str = "paper", states: Sequence[Param] = (),
               doc: str | None = None) -> Callable[[Callable], Any]:
     """Register the decorated function as the equations of a component type.
 
@@ -73,7 +74,7 @@ def component(kind: str, name: str, *, params: Sequence[Param] = (),
         ``"scenario"`` or ``"dynamics"``.
     name : str
         The type's name in model files.
-    params, derived, derive, check, settings
+    params, derived, derive, check, settings, drive, states
         See :class:`exoarm.model.components.ComponentSpec`.
     doc : str, optional
         One line; default the first line of the function's docstring.
@@ -83,8 +84,8 @@ def component(kind: str, name: str, *, params: Sequence[Param] = (),
         line = doc or (inspect.getdoc(fn) or name).splitlines()[0]
         spec = ComponentSpec(kind=kind, name=name, doc=line, params=tuple(params),
                              derived=tuple(derived), derive=derive, check=check,
-                             settings=dict(settings or {}),
-                             origin=f"{fn.__module__}.{fn.__qualname__}")
+                             settings=dict(settings or {}), drive=drive,
+                             states=tuple(states), origin=f"{fn.__module__}.{fn.__qualname__}")
         compiled = (jit if builtin else jit_user)(fn)
         register(spec)
         register_kernel(kind, name, compiled, spec, "" if builtin else _tag(fn))
@@ -94,7 +95,12 @@ def component(kind: str, name: str, *, params: Sequence[Param] = (),
 
 
 def controller(name: str, **kw: Any) -> Callable[[Callable], Any]:
-    """A controller law: ``law(s: JointSignals, *params) -> u_C`` (N m), per joint."""
+    """A controller law: ``law(s: JointSignals, *params) -> u_C`` (N m), per joint.
+
+    ``drive="inverse-static"`` sends u_C to the motor as a torque through its inverse
+    static model (the default ``"paper"``: Eq. 13); with ``states=[Param(...)]`` the law
+    reads its own state as ``s.state`` and returns ``(u_C, d state/dt)``.
+    """
     return component("controller", name, **kw)
 
 

@@ -39,6 +39,10 @@ RESERVED = {
                  "before_switch"),
 }
 CHECKS = ("number", "positive", "nonnegative")
+# How a controller's output u_C reaches the motors: through the paper's saturated
+# voltage map U = U_max f(u_C / s) (Eq. 13), or as a joint torque through the motor's
+# inverse static model U = R_a u_C / (k_t mu) + k_e mu omega, clipped at +-U_max.
+DRIVES = ("paper", "inverse-static")
 
 
 @dataclass(frozen=True)
@@ -108,6 +112,11 @@ class ComponentSpec:
     settings : mapping
         Defaults this type sets for other keys of its section (``rk4`` makes
         ``solver.step_control`` default to ``"fixed"``).
+    drive : str
+        Controllers only: how u_C reaches the motors, one of :data:`DRIVES`.
+    states : tuple of Param
+        Controllers only: the law's own state, one value per joint (at most one such
+        state), integrated with the arm's from 0; the law then returns (u_C, its rate).
     origin : str
         Where it was defined (module or file), for error messages.
     """
@@ -121,6 +130,8 @@ class ComponentSpec:
         default=None, compare=False)
     check: Callable[[Any], tuple[str, str] | None] | None = field(default=None, compare=False)
     settings: Mapping[str, Any] = field(default_factory=dict, compare=False)
+    drive: str = "paper"
+    states: tuple[Param, ...] = ()
     origin: str = ""
 
     def param(self, name: str) -> Param | None:
@@ -151,6 +162,13 @@ def register(spec: ComponentSpec) -> ComponentSpec:
     if spec.kind in ("dynamics", "method") and spec.params:
         raise ValueError(f"{spec.kind} type {spec.name!r}: this kind takes no parameters "
                          "from the model file (derived values only)")
+    if spec.kind != "controller" and (spec.states or spec.drive != "paper"):
+        raise ValueError(f"{spec.kind} type {spec.name!r}: only controllers have a drive "
+                         "and states")
+    if spec.drive not in DRIVES:
+        raise ValueError(f"controller type {spec.name!r}: drive must be one of {DRIVES}")
+    if len(spec.states) > 1 or any(p.per != "joint" for p in spec.states):
+        raise ValueError(f"controller type {spec.name!r}: at most one state, per joint")
     taken = set(RESERVED.get(spec.kind, ())) & set(names)
     if taken:
         raise ValueError(f"{spec.kind} type {spec.name!r}: {sorted(taken)[0]!r} is a key "

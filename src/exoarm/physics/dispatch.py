@@ -24,8 +24,18 @@ from numba.core.errors import TypingError
 from numba.extending import NativeValue, models, overload, register_model, typeof_impl, unbox
 
 from exoarm._jit import INLINE, jit_user
-from exoarm._simd import ld
-from exoarm.layout import BLOCK, BLOCK_SIZE, MAX_CUFFS, MAX_JOINTS
+from exoarm._simd import ld, ldi
+from exoarm.layout import (
+    BLOCK,
+    BLOCK_SIZE,
+    LAW,
+    LAW_DRIVE,
+    LAW_READS,
+    MAX_CUFFS,
+    MAX_JOINTS,
+    READS_U_E,
+    READS_U_F,
+)
 from exoarm.model.components import ComponentSpec
 
 _SLOTS = {"scalar": 1, "joint": MAX_JOINTS, "cuff": MAX_CUFFS}
@@ -138,7 +148,9 @@ def block_layout(spec: ComponentSpec) -> tuple[tuple[str, int, str], ...]:
 def _caller(k: Kernel, args: tuple[str, ...], first: tuple[str, ...] = ()) -> Any:
     """A compiled ``call(p, j, c, *args)`` that reads the parameters of joint j and cuff c
     from p and returns ``fn(*first, *args, *parameters)`` (``first``: names among
-    ``p`` and ``args`` that come before the signals, as ``sys, p`` for arm dynamics)."""
+    ``p`` and ``args`` that come before the signals, as ``sys, p`` for arm dynamics).
+    A controller's call returns ``(u_C, rate of its state)``, the rate 0.0 for a law
+    without a state."""
     key = (args, first)
     if key not in k.callers:
         base = BLOCK[k.kind]
@@ -146,12 +158,65 @@ def _caller(k: Kernel, args: tuple[str, ...], first: tuple[str, ...] = ()) -> An
                   for _, off, per in block_layout(k.spec)]
         sig = ", ".join(args)
         passed = [*first, *(a for a in args if a not in first)]
+        rate = ", 0.0" if k.kind == "controller" and not k.spec.states else ""
         src = (f"def call(p, j, c, {sig}):\n"
-               f"    return fn({', '.join([*passed, *values])})\n")
+               f"    return fn({', '.join([*passed, *values])}){rate}\n")
         namespace = {"fn": k.fn, "ld": ld}
         exec(src, namespace)  # noqa: S102 (generated from the declaration, no user text)
         k.callers[key] = jit_user(namespace["call"])
     return k.callers[key]
+
+
+# The built-in controllers share one compiled loop, as MuJoCo's actuators share one
+# step: the Choice names LIBRARY, the packed vector the law's code (layout.LAW), and the
+# port switches on it. A user's law is compiled into a loop of its own.
+LIBRARY = "library"
+
+
+def library() -> list[str]:
+    """The built-in controller types, in the order of their codes."""
+    return sorted(n for (k, n), kern in _KERNELS.items() if k == "controller" and not kern.tag)
+
+
+def law_name(name: str) -> str:
+    """The controller part of a Choice for controller type ``name``."""
+    return LIBRARY if name in library() else name
+
+
+def law_codes(name: str) -> tuple[int, int, int]:
+    """(code, drive, reads) of controller type ``name`` for the packed vector: its index
+    in :func:`library` (0 for a user's law), 1 for the inverse-static drive, and the
+    ``READS_*`` bits of the signals it reads (every bit for a user's law)."""
+    k = kernel("controller", name)
+    names = library()
+    code = names.index(name) if name in names else 0
+    bits = (READS_U_E if k.tag or reads(k.fn, "u_E") else 0) | \
+        (READS_U_F if k.tag or reads(k.fn, "u_F") else 0)
+    return code, int(k.spec.drive == "inverse-static"), bits
+
+
+def _library_caller() -> Any:
+    """``call(p, j, c, s) -> (u_C, rate)`` switching on the code of the built-in law."""
+    if (LIBRARY, ()) not in _LIBRARY:
+        lines = ["def call(p, j, c, s):", f"    code = ldi(p, {LAW})"]
+        namespace: dict[str, Any] = {"ld": ld, "ldi": ldi}
+        for code, name in enumerate(library()):
+            k = kernel("controller", name)
+            base = BLOCK["controller"]
+            values = [f"ld(p, {base + off}" + {"scalar": ")", "joint": " + j)"}[per]
+                      for _, off, per in block_layout(k.spec)]
+            namespace[f"fn{code}"] = k.fn
+            call = f"fn{code}({', '.join(['s', *values])})"
+            lines += [f"    if code == {code}:",
+                      f"        return {call}" if k.spec.states else
+                      f"        return {call}, s.theta * 0.0"]
+        lines.append("    return s.theta * 0.0, s.theta * 0.0")
+        exec("\n".join(lines) + "\n", namespace)  # noqa: S102 (from the declarations)
+        _LIBRARY[(LIBRARY, ())] = jit_user(namespace["call"])
+    return _LIBRARY[(LIBRARY, ())]
+
+
+_LIBRARY: dict[tuple, Any] = {}
 
 
 def reads(fn: Any, name: str, _seen: set | None = None) -> bool:
@@ -170,19 +235,36 @@ def reads(fn: Any, name: str, _seen: set | None = None) -> bool:
                if hasattr(glob.get(n), "py_func"))
 
 
-def uses(sys, name):
-    """Whether the chosen controller may read the joint signal ``name`` (a string
-    constant): the loop maps the cuff forces to the joints only for what it reads. A
-    built-in law is read for ``s.<name>``; a user's law always gets every signal."""
+def uses(sys, p, name):
+    """Whether the chosen controller may read the joint signal ``name`` (``"u_E"`` or
+    ``"u_F"``, a string constant): the loop maps the cuff forces to the joints only for
+    what it reads. A built-in law is read for ``s.<name>`` (from the packed vector p's
+    ``LAW_READS``); a user's law always gets every signal."""
 
 
 @overload(uses, jit_options=INLINE, prefer_literal=True)
-def _ov_uses(sys, name):
+def _ov_uses(sys, p, name):
     if not isinstance(sys, ChoiceType) or not isinstance(name, types.StringLiteral):
         return None
-    k = kernel("controller", sys.name_of("controller"))
-    needed = bool(k.tag) or reads(k.fn, name.literal_value)
-    return lambda sys, name: needed
+    bit = {"u_E": READS_U_E, "u_F": READS_U_F}[name.literal_value]
+    if sys.name_of("controller") == LIBRARY:
+        return lambda sys, p, name: (ldi(p, LAW_READS) & bit) != 0
+    return lambda sys, p, name: True
+
+
+def inverse_drive(sys, p):
+    """Whether the chosen controller's u_C reaches the motors as a torque through their
+    inverse static model (else through Eq. 13)."""
+
+
+@overload(inverse_drive, jit_options=INLINE)
+def _ov_inverse_drive(sys, p):
+    if not isinstance(sys, ChoiceType):
+        return None
+    if sys.name_of("controller") == LIBRARY:
+        return lambda sys, p: ldi(p, LAW_DRIVE) != 0
+    inverse = kernel("controller", sys.name_of("controller")).spec.drive == "inverse-static"
+    return lambda sys, p: inverse
 
 
 def _bound(sys: Any, kind: str, args: tuple[str, ...]) -> Any:
@@ -217,6 +299,10 @@ def _port(kind: str, doc: str) -> Any:
 
     @overload(port, jit_options=INLINE)
     def _ov_port(sys, p, j, c, s):
+        if kind == "controller" and isinstance(sys, ChoiceType) \
+                and sys.name_of(kind) == LIBRARY:
+            law = _library_caller()
+            return lambda sys, p, j, c, s: law(p, j, c, s)
         call = _bound(sys, kind, ("s",))
         if call is None:
             return None
@@ -229,4 +315,5 @@ wearer_force = _port("human", "F_H (N) at cuff c, driven by joint j, from its Cu
 desired_force = _port("desired_force", "F_ds (N) at cuff c from its CuffSignals.")
 sensor_force = _port("force_sensor", "F_ms (N), the reading at cuff c, from SensorSignals.")
 intent = _port("scenario", "(theta_ds, omega_ds) of joint j from its IntentSignals.")
-control_law = _port("controller", "u_C (N m) of joint j from its JointSignals.")
+control_law = _port("controller", "(u_C (N m), rate of the law's state) of joint j from "
+                    "its JointSignals.")

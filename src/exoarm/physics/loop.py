@@ -1,6 +1,7 @@
 """The closed loop of Eq. (3): arm, wearer, controller and motors in one right-hand side.
 
-State ``y = [theta (n), omega (n), I_a (n, only if some L_a > 0)]``. The components
+State ``y = [theta (n), omega (n), I_a (n, only if some L_a > 0), z (n, only if the
+controller has a state of its own)]``. The components
 (arm dynamics, wearer, desired force, force sensor, intent, controller) are the ones a
 :class:`~exoarm.physics.dispatch.Choice` selects; this module is the wiring between
 them, written once. Every function is generic (:mod:`exoarm._simd`): with 1-D arrays it
@@ -58,6 +59,7 @@ from exoarm.physics.dispatch import (
     control_law,
     desired_force,
     intent,
+    inverse_drive,
     sensor_force,
     uses,
     wearer_force,
@@ -69,9 +71,22 @@ from exoarm.physics.kinematics import (
     joint_trig,
     point_on_link,
 )
-from exoarm.physics.motor import current_rate, current_torque, motor_torque, motor_voltage
+from exoarm.physics.motor import (
+    current_rate,
+    current_torque,
+    inverse_static_voltage,
+    motor_torque,
+    motor_voltage,
+)
 from exoarm.physics.signals import CuffSignals, IntentSignals, JointSignals, SensorSignals
-from exoarm.physics.structure import cuff_joint, cuff_link, has_inductance, n_cuffs, n_joints
+from exoarm.physics.structure import (
+    cuff_joint,
+    cuff_link,
+    has_inductance,
+    n_cuffs,
+    n_joints,
+    n_state,
+)
 
 
 @jit
@@ -131,9 +146,9 @@ def outputs(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.n
             lever = cx * dx + cy * dy_ + cz * dz
             o = W_JNT + JNT_OUT * j
             st(w, o + Jnt.U_H, ld(w, o + Jnt.U_H) + F_H * lever)
-            if level == OUTPUTS or uses(sys, "u_E"):
+            if level == OUTPUTS or uses(sys, p, "u_E"):
                 st(w, o + Jnt.U_E, ld(w, o + Jnt.U_E) + e_F * lever)
-            if level == OUTPUTS or uses(sys, "u_F"):
+            if level == OUTPUTS or uses(sys, p, "u_F"):
                 st(w, o + Jnt.U_F, ld(w, o + Jnt.U_F) + F_ms * lever)
 
     if level == FORCES:
@@ -141,15 +156,26 @@ def outputs(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.n
     active = stage2
     powered = active | (ldi(p, BEFORE_SWITCH) != 0)
     has_L = has_inductance(sys, p)
+    held = n_state(sys, p) > (3 if has_L else 2) * n
+    z0 = n_state(sys, p) - n  # the law's states come last
     for j in range(n):
         o = W_JNT + JNT_OUT * j
         th, omega = ld(y, j), ld(y, n + j)
         th_ds, om_ds = ld(w, W_INTENT + 2 * j), ld(w, W_INTENT + 2 * j + 1)
         friction = ld(p, FRICTION + j) * omega
+        z = ld(y, z0 + j) if held else zero
         s = JointSignals(t, th, omega, th_ds, om_ds, th_ds - th, om_ds - omega,
-                         ld(w, W_G + j), friction, ld(w, o + Jnt.U_E), ld(w, o + Jnt.U_F))
-        u_C = select(active, control_law(sys, p, j, 0, s), 0.0)
-        U = select(active, motor_voltage(u_C, ld(p, STALL + j), ld(p, UMAX + j)), 0.0)
+                         ld(w, W_G + j), friction, ld(w, o + Jnt.U_E), ld(w, o + Jnt.U_F), z)
+        law, rate = control_law(sys, p, j, 0, s)
+        u_C = select(active, law, 0.0)
+        if held:  # the law's state moves only while it drives the motors
+            st(dy, z0 + j, select(active, rate, 0.0))
+        if inverse_drive(sys, p):
+            U = select(active, inverse_static_voltage(u_C, omega, ld(p, MOTOR_GAIN + j),
+                                                      ld(p, BACK_EMF + j), ld(p, UMAX + j)),
+                       0.0)
+        else:
+            U = select(active, motor_voltage(u_C, ld(p, STALL + j), ld(p, UMAX + j)), 0.0)
         static = select(powered, motor_torque(U, omega, ld(p, MOTOR_GAIN + j),
                                               ld(p, BACK_EMF + j)), 0.0)
         if has_L:

@@ -8,6 +8,7 @@ The per-joint constants ``s = mu U_max k_t / R_a`` (stall torque), ``mu k_t / R_
 from __future__ import annotations
 
 from exoarm._jit import jit
+from exoarm._simd import select
 from exoarm.physics.saturation import saturation
 
 
@@ -20,6 +21,20 @@ def motor_voltage(u_c: float, stall: float, Umax: float) -> float:
     ``Umax`` the supply limit (V).
     """
     return Umax * saturation(u_c / stall)
+
+
+@jit
+def inverse_static_voltage(tau: float, omega: float, gain: float, back_emf: float,
+                           Umax: float) -> float:
+    """Voltage that makes the motor of Eq. (16) give the joint torque tau, clipped, V.
+
+    ``U = R_a tau / (k_t mu) + k_e mu omega`` limited to [-U_max, U_max], with ``gain =
+    mu k_t / R_a`` (N m/V), ``back_emf = k_e mu`` (V s/rad), ``tau`` in N m and the joint
+    speed ``omega`` in rad/s: the inverse of :func:`motor_torque`, exact while
+    unsaturated and L_a = 0.
+    """
+    U = tau / gain + back_emf * omega
+    return select(U > Umax, Umax, select(U < -Umax, -Umax, U))
 
 
 @jit

@@ -34,12 +34,14 @@ F_d(t) of ``[disturbance]`` (N). The sensor returns its reading F_ms (N)."""
 
 JointSignals = namedtuple("JointSignals", ["t", "theta", "omega", "theta_ds", "omega_ds",
                                            "theta_err", "omega_err", "gravity", "friction",
-                                           "u_E", "u_F"])
+                                           "u_E", "u_F", "state"])
 JointSignals.__doc__ = """What a controller law receives for one joint.
 
 Fields: ``t`` (s); ``theta``, ``omega``, ``theta_ds``, ``omega_ds``, ``theta_err``,
 ``omega_err`` as in :class:`CuffSignals`; ``gravity`` G_j(theta) (N m) and
 ``friction`` b_j omega (N m) of the model; ``u_E`` the cuff force errors e_F = F_ds -
 F_ms mapped to the joint through J^T R (Eq. 11, N m); ``u_F`` the measured cuff forces
-F_ms mapped the same way (N m). The law returns the joint's torque command u_C (N m),
-which the motor's drive turns into a voltage (Eq. 13)."""
+F_ms mapped the same way (N m); ``state`` the law's own state at this joint (0.0 for a
+law without one). The law returns the joint's command u_C (N m), which its drive turns
+into a voltage (Eq. 13, or the motor's inverse static model), and with a state also
+that state's rate."""

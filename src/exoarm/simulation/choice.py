@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from exoarm.model.params import Model
-from exoarm.physics.dispatch import Choice, choice
+from exoarm.physics.dispatch import Choice, choice, law_name
 from exoarm.physics.pack import pack
 from exoarm.physics.structure import Structure
 
@@ -16,7 +16,7 @@ INERTIA_SAMPLES = 32
 def loop_choice_names(model: Model) -> tuple[tuple[str, str], ...]:
     """The component types and method of a model, by kind."""
     return (("dynamics", model.variant), ("human", model.human.type),
-            ("controller", model.controller.type),
+            ("controller", law_name(model.controller.type)),
             ("desired_force", model.desired_force.type),
             ("force_sensor", model.force_sensor.type),
             ("scenario", model.scenario.intent.type), ("method", model.solver.method))

@@ -81,7 +81,17 @@ class SimulationResult:
     def current(self) -> np.ndarray | None:
         """Armature currents, A (None when every L_a is 0)."""
         n = self.model.n_joints
-        return self.states[:, 2 * n:] if self.states.shape[1] > 2 * n else None
+        if not any(x > 0.0 for x in self.model.motors.La):
+            return None
+        return self.states[:, 2 * n:3 * n]
+
+    @property
+    def law_state(self) -> np.ndarray | None:
+        """The controller's own state per joint (its unit as the law declares), or None
+        for a law without one."""
+        n = self.model.n_joints
+        return self.states[:, -n:] if self.states.shape[1] > (
+            2 + (self.current is not None)) * n else None
 
     def _signal(self, name: str) -> np.ndarray:
         if not self._signals:
