@@ -97,7 +97,7 @@ _P, SIZE = _offsets([
     *((f"BLOCK_{kind.upper()}", size) for kind, size in BLOCK_SIZE.items()),
     ("T_START", 1), ("T_FINAL", 1), ("T_SWITCH", 1), ("Y0", MAX_STATE),
     ("RTOL", 1), ("ATOL", 1), ("DT", 1), ("SUBSTEPS", 1), ("MAX_STEPS", 1), ("REFINE", 1),
-    ("STEP_CONTROL", 1),
+    ("STEP_CONTROL", 1), ("ALL_METRICS", 1),
 ])
 N_JOINTS = _P["N_JOINTS"]
 N_ROWS = _P["N_ROWS"]
@@ -144,6 +144,7 @@ SUBSTEPS = _P["SUBSTEPS"]              # fixed steps per output interval
 MAX_STEPS = _P["MAX_STEPS"]
 REFINE = _P["REFINE"]                  # ode45 output points per step (0: none)
 STEP_CONTROL = _P["STEP_CONTROL"]      # 0 adaptive, 1 fixed steps
+ALL_METRICS = _P["ALL_METRICS"]        # 1: every metric; 0: the force and angle errors only
 
 # The columns that define a batch's structure: rows that agree on them can share SIMD
 # lanes (one loop over joints, rows, cuffs and masses for all lanes).
@@ -214,10 +215,28 @@ _A, ACC_SIZE = _offsets([
     ("SUM_TH2", MAX_JOINTS),            # sum of (theta_ds - theta)^2, rad^2
     ("REF_SUM_EF2", MAX_CUFFS),         # e_F^2 sums at ode45's refined points
     ("REF_COUNT", 1),
+    # with ALL_METRICS only:
+    ("SUM_FH2", MAX_CUFFS),             # sum of F_H^2 per cuff, N^2
+    ("PEAK_FH", MAX_CUFFS),             # max |F_H| per cuff, N
+    ("TARGET", MAX_JOINTS),             # theta_ds at the final time, rad
+    ("LAST_OUT", MAX_JOINTS),           # last sample time outside the 2 % band, s (-1: none)
+    ("OVER", MAX_JOINTS),               # max excursion beyond TARGET, away from theta0, rad
+    ("PEAK_U", MAX_JOINTS),             # max |U| per joint, V
+    ("AT_LIMIT", MAX_JOINTS),           # samples with |U| >= LIMIT_FRACTION U_max
+    ("SUM_PE", MAX_JOINTS),             # sum of U I per joint, W
+    ("EDGE_PE", MAX_JOINTS),            # U I at the first plus the last sample, W
+    ("SUM_PM", MAX_JOINTS),             # sum of u_M omega per joint, W
+    ("EDGE_PM", MAX_JOINTS),            # u_M omega at the first plus the last sample, W
 ])
 ACC_SUM_EF2, ACC_COUNT, ACC_PEAK_ERR = _A["SUM_EF2"], _A["COUNT"], _A["PEAK_ERR"]
 ACC_FINAL_ERR, ACC_SUM_TH2 = _A["FINAL_ERR"], _A["SUM_TH2"]
 ACC_REF_SUM_EF2, ACC_REF_COUNT = _A["REF_SUM_EF2"], _A["REF_COUNT"]
+ACC_SUM_FH2, ACC_PEAK_FH, ACC_TARGET = _A["SUM_FH2"], _A["PEAK_FH"], _A["TARGET"]
+ACC_LAST_OUT, ACC_OVER, ACC_PEAK_U = _A["LAST_OUT"], _A["OVER"], _A["PEAK_U"]
+ACC_AT_LIMIT, ACC_SUM_PE, ACC_EDGE_PE = _A["AT_LIMIT"], _A["SUM_PE"], _A["EDGE_PE"]
+ACC_SUM_PM, ACC_EDGE_PM = _A["SUM_PM"], _A["EDGE_PM"]
+SETTLING_BAND = 0.02                    # settling band, fraction of the step
+LIMIT_FRACTION = 0.99                   # |U| from this fraction of U_max is "at the limit"
 
 # Work counters (int64): evaluations, accepted and rejected steps, next grid index.
 CNT_NFEV, CNT_NACCEPT, CNT_NREJECT, CNT_NEXT = 0, 1, 2, 3

@@ -74,7 +74,7 @@ def _init_worker(model: Model) -> None:
 Result = tuple[dict | None, int, str, float]
 
 
-def _simulate(model: Model, rows: list[dict[str, Any]]) -> list[Result]:
+def _simulate(model: Model, rows: list[dict[str, Any]], metrics: str = "all") -> list[Result]:
     """(metrics or None, status, message, wall time) of each row's simulation; the wall
     time is the chunk's, shared equally. A row the model rejects gets status -1."""
     from exoarm.errors import ModelError
@@ -82,18 +82,18 @@ def _simulate(model: Model, rows: list[dict[str, Any]]) -> list[Result]:
 
     t0 = time.perf_counter()
     try:
-        b = simulate_batch(model, rows, workers=1)
+        b = simulate_batch(model, rows, workers=1, metrics=metrics)
     except ModelError as exc:  # e.g. a variable value the model rejects: find which
         if len(rows) == 1:
             return [(None, -1, str(exc), time.perf_counter() - t0)]
-        return [res for row in rows for res in _simulate(model, [row])]
+        return [res for row in rows for res in _simulate(model, [row], metrics)]
     wall = (time.perf_counter() - t0) / len(rows)
     return [(b.metrics[i].to_dict() if b.status[i] == 0 else None, int(b.status[i]),
              b.messages[i], wall) for i in range(len(rows))]
 
 
-def _worker_task(rows: list[dict[str, Any]]) -> list[Result]:
-    return _simulate(_WORKER["model"], rows)
+def _worker_task(rows: list[dict[str, Any]], metrics: str) -> list[Result]:
+    return _simulate(_WORKER["model"], rows, metrics)
 
 
 class Evaluator:
@@ -157,7 +157,8 @@ class Evaluator:
 
         if self.workers == 1:
             for chunk in chunks:
-                finish(chunk, _simulate(self.model, [self.overrides(points[i]) for i in chunk]))
+                finish(chunk, _simulate(self.model, [self.overrides(points[i]) for i in chunk],
+                                        self.objective.metrics))
             return out  # type: ignore[return-value]
         if self._pool is None:
             from exoarm.simulation.simulate import prepare_batches
@@ -166,8 +167,8 @@ class Evaluator:
             self._pool = cf.ProcessPoolExecutor(
                 max_workers=self.workers, mp_context=mp.get_context("spawn"),
                 initializer=_init_worker, initargs=(self.model,))
-        futures = {self._pool.submit(_worker_task, [self.overrides(points[i]) for i in chunk]):
-                   chunk for chunk in chunks}
+        futures = {self._pool.submit(_worker_task, [self.overrides(points[i]) for i in chunk],
+                                     self.objective.metrics): chunk for chunk in chunks}
         for fut in cf.as_completed(futures):
             finish(futures[fut], fut.result())
         return out  # type: ignore[return-value]

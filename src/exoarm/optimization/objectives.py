@@ -6,6 +6,9 @@ Objective names (cuffs and joints numbered from 1):
 - ``rms_eF_all``: RMS force error over every cuff, N;
 - ``theta_error``: RMS of theta_ds - theta over every joint and sample, rad;
 - ``final_error``: largest |theta_ds - theta| at the final time, rad;
+- ``rms_F_H<k>``, ``rms_F_H_all``, ``peak_F_H_all``: the wearer's interaction force, N;
+- ``energy_all``: the motors' electrical energy, J; ``time_at_limit``: the largest
+  fraction of time a motor spends at its voltage limit;
 - a weighted sum of these, written ``0.5*rms_eF4 + 2*theta_error``.
 
 A run that failed (blow-up, step-size collapse) scores +inf.
@@ -33,6 +36,13 @@ class Objective:
     text: str
     terms: tuple[tuple[float, str], ...]
 
+    @property
+    def metrics(self) -> str:
+        """What the runs must report: ``"forces"`` if every term is a force or angle
+        error, else ``"all"`` (see :func:`exoarm.simulate_batch`)."""
+        full = any(name in _ALL_ONLY or name.startswith("rms_F_H") for _, name in self.terms)
+        return "all" if full else "forces"
+
     def of_metrics(self, metrics: dict[str, Any], status: int = 0) -> float:
         """Objective of one run from its metric dict (as :meth:`Metrics.to_dict`)."""
         if status != 0:
@@ -51,10 +61,18 @@ def metric_value(metrics: dict[str, Any], name: str) -> float:
         return float(np.sqrt(np.mean(np.square(metrics["rms_theta_error"]))))
     if name == "final_error":
         return float(np.max(np.abs(metrics["final_error"])))
-    m = re.fullmatch(r"rms_eF(\d+)", name)
+    if name in ("rms_F_H_all", "peak_F_H_all", "energy_all"):
+        return float(metrics[name])
+    if name == "time_at_limit":
+        return float(np.max(metrics["time_at_limit"]))
+    m = re.fullmatch(r"(rms_eF|rms_F_H)(\d+)", name)
     if m:
-        return float(metrics["rms_eF"][int(m.group(1)) - 1])
+        return float(metrics[m.group(1)][int(m.group(2)) - 1])
     raise KeyError(name)
+
+
+_ALL_ONLY = ("rms_F_H_all", "peak_F_H_all", "energy_all", "time_at_limit")
+_NAMES = ("rms_eF_all", "theta_error", "final_error", *_ALL_ONLY)
 
 
 def parse_objective(text: str, n_cuffs: int) -> Objective:
@@ -67,12 +85,12 @@ def parse_objective(text: str, n_cuffs: int) -> Objective:
                              "(use NAME or WEIGHT*NAME joined by +)")
         weight = float(m.group(1)) if m.group(1) else 1.0
         name = m.group(2)
-        k = re.fullmatch(r"rms_eF(\d+)", name)
+        k = re.fullmatch(r"(?:rms_eF|rms_F_H)(\d+)", name)
         if k and not 1 <= int(k.group(1)) <= n_cuffs:
             raise ModelError(f"--objective {text!r}: {name}: the model has cuffs 1..{n_cuffs}")
-        if not k and name not in ("rms_eF_all", "theta_error", "final_error"):
+        if not k and name not in _NAMES:
             raise ModelError(f"--objective {text!r}: unknown metric {name!r} (rms_eF<k>, "
-                             "rms_eF_all, theta_error, final_error)")
+                             f"rms_F_H<k>, {', '.join(_NAMES)})")
         terms.append((weight, name))
     return Objective(text=text, terms=tuple(terms))
 

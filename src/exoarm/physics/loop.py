@@ -21,6 +21,7 @@ import numpy as np
 from exoarm._jit import jit, jit_call
 from exoarm._simd import ld, ldi, select, st, zero_like
 from exoarm.layout import (
+    ALL_METRICS,
     BACK_EMF,
     BEFORE_SWITCH,
     CUFF_OUT,
@@ -214,6 +215,14 @@ def forces(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.nd
            stage2: bool) -> None:
     """:func:`outputs` at ``FORCES`` (what the metrics need), a function of its own."""
     outputs(sys, t, y, p, w, dy, FORCES, stage2)
+
+
+@jit_call
+def samples(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.ndarray,
+            stage2: bool) -> None:
+    """:func:`outputs` at output samples: ``OUTPUTS`` if the run reports every metric
+    (``ALL_METRICS``), else ``FORCES``."""
+    outputs(sys, t, y, p, w, dy, OUTPUTS if ldi(p, ALL_METRICS) != 0 else FORCES, stage2)
 
 
 @jit_call

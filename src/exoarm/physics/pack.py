@@ -102,6 +102,7 @@ def pack(model: Model) -> np.ndarray:
     p[L.RTOL], p[L.ATOL], p[L.DT] = so.rtol, so.atol, so.dt
     p[L.SUBSTEPS], p[L.MAX_STEPS], p[L.REFINE] = so.substeps, so.max_steps, so.refine
     p[L.STEP_CONTROL] = L.STEP_CONTROL_CODES[so.step_control]
+    p[L.ALL_METRICS] = 1.0
     return p
 
 

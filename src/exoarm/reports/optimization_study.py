@@ -84,7 +84,7 @@ def objective_batch(model: Model, workers: int | None = None,
         if new:
             X = np.array(new)
             b = simulate_batch(model, {"controller.H1": X[:, 0], "controller.H2": X[:, 1]},
-                               workers=workers, progress=progress)
+                               workers=workers, metrics="forces", progress=progress)
             seen.update(zip(new, np.where(b.status == 0, b.rms_eF[:, 3], np.inf).tolist(),
                             strict=True))
         return np.array([seen[k] for k in keys])

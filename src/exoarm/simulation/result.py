@@ -190,6 +190,11 @@ def _grid_signals(result: SimulationResult) -> dict[str, np.ndarray]:
     return out
 
 
+_MORE = ("rms_F_H", "rms_F_H_all", "peak_F_H", "peak_F_H_all", "settling_time", "overshoot",
+         "peak_U", "time_at_limit", "energy", "energy_all", "work")
+_PER_CUFF = ("rms_F_H", "peak_F_H")
+
+
 @dataclass(frozen=True)
 class BatchResult:
     """Metrics of many runs from :func:`exoarm.simulate_batch` (no trajectories).
@@ -245,6 +250,17 @@ class BatchResult:
         df["rms_eF_all"] = self.rms_eF_all
         for j in range(self.final_error.shape[1]):
             df[f"final_error_{j + 1}"] = self.final_error[:, j]
+        for name in _MORE:  # the metrics of metrics="all" (NaN where not reported)
+            values = [getattr(m, name) for m in self.metrics]
+            known = [v for v in values if v is not None]
+            if not known:
+                continue
+            if not isinstance(known[0], tuple):
+                df[name] = [np.nan if v is None else v for v in values]
+                continue
+            for k in range(len(known[0])):
+                col = f"{name}{k + 1}" if name in _PER_CUFF else f"{name}_{k + 1}"
+                df[col] = [np.nan if v is None else v[k] for v in values]
         df["status"] = self.status
         df["nfev"] = self.nfev
         return df

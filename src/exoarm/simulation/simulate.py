@@ -100,13 +100,21 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
         raise ModelError(f"{model.name}: {message}")
     if st != L.OK and check:
         raise SimulationError(f"{model.name}: {message}")
-    metrics = metrics_from_sums(acc[0], n, nc) if st == L.OK else failed_metrics(n, nc)
+    metrics = (_metrics(acc[0], P[0], n, nc) if st == L.OK else failed_metrics(n, nc))
     return SimulationResult(
         model=model, t=np.linspace(0.0, model.scenario.T, N + 1), states=Y[0], metrics=metrics,
         stats=SolverStats(method=model.solver.method, nfev=int(cnt[0, L.CNT_NFEV]),
                           naccept=int(cnt[0, L.CNT_NACCEPT]),
                           nreject=int(cnt[0, L.CNT_NREJECT]), status=st, message=message,
                           wall_time=wall, compile_time=compile_time))
+
+
+def _metrics(acc: np.ndarray, p: np.ndarray, n: int, nc: int) -> Metrics:
+    """The metrics of one finished run from its sums and packed vector."""
+    if p[L.ALL_METRICS] == 0.0:
+        return metrics_from_sums(acc, n, nc)
+    return metrics_from_sums(acc, n, nc, span=p[L.T_FINAL] - p[L.T_START],
+                             theta0=p[L.THETA0:L.THETA0 + n])
 
 
 def _as_rows(overrides: Sequence[Mapping[str, Any]] | Mapping[str, Sequence[Any]]
@@ -132,6 +140,7 @@ def _plain(v: Any) -> Any:
 def simulate_batch(model: Model,
                    overrides: Sequence[Mapping[str, Any]] | Mapping[str, Sequence[Any]], *,
                    workers: int | None = None, lanes: bool = True,
+                   metrics: str = "all",
                    progress: Callable[[int], None] | None = None) -> BatchResult:
     """Simulate many variants of a model in parallel over the CPU cores.
 
@@ -153,6 +162,10 @@ def simulate_batch(model: Model,
     lanes : bool
         False runs every row alone on its thread even where lanes apply (the same
         numbers; for timing the two paths, ``benchmarks/run.py``).
+    metrics : str
+        ``"all"`` (default): every metric of :class:`~exoarm.metrics.Metrics`;
+        ``"forces"``: only the force and angle errors (what the paper's objective
+        needs), which spares the joint outputs at every sample.
     progress : callable, optional
         Called with the number of runs finished so far, about 4 times a second while
         the batch runs (from another thread) and once at the end.
@@ -165,7 +178,10 @@ def simulate_batch(model: Model,
     rows = _as_rows(overrides)
     if not rows:
         raise ValueError("simulate_batch: no runs given")
+    if metrics not in ("all", "forces"):
+        raise ValueError(f"simulate_batch: metrics must be 'all' or 'forces', got {metrics!r}")
     P = pack_batch(model, rows)
+    P[:, L.ALL_METRICS] = 1.0 if metrics == "all" else 0.0
     shapes = {(int(r[L.N_JOINTS]), int(r[L.N_CUFFS])) for r in P}
     if len(shapes) != 1:
         raise ValueError("simulate_batch: every run must have the same joints and cuffs")
@@ -211,7 +227,7 @@ def simulate_batch(model: Model,
         if progress is not None:
             progress(finished)
     models = [model if not _changes_choice(row) else model.with_overrides(row) for row in rows]
-    mets = [metrics_from_sums(acc[b], n, nc) if status[b] == L.OK else failed_metrics(n, nc)
+    mets = [_metrics(acc[b], P[b], n, nc) if status[b] == L.OK else failed_metrics(n, nc)
             for b in range(B)]
     return BatchResult(
         overrides=rows,

@@ -24,22 +24,47 @@ from numba.extending import overload
 from exoarm._jit import INLINE, jit
 from exoarm._simd import lget
 from exoarm.layout import (
+    ACC_AT_LIMIT,
     ACC_COUNT,
+    ACC_EDGE_PE,
+    ACC_EDGE_PM,
     ACC_FINAL_ERR,
+    ACC_LAST_OUT,
+    ACC_OVER,
     ACC_PEAK_ERR,
+    ACC_PEAK_FH,
+    ACC_PEAK_U,
     ACC_REF_COUNT,
     ACC_REF_SUM_EF2,
     ACC_SUM_EF2,
+    ACC_SUM_FH2,
+    ACC_SUM_PE,
+    ACC_SUM_PM,
     ACC_SUM_TH2,
+    ACC_TARGET,
+    ALL_METRICS,
     CUFF_OUT,
+    DT,
+    JNT_OUT,
+    KT,
+    LIMIT_FRACTION,
+    MU,
+    OMEGA0,
+    SETTLING_BAND,
+    T_FINAL,
+    T_START,
     T_SWITCH,
     THETA0,
+    UMAX,
     W_CUFF,
     W_INTENT,
+    W_JNT,
     CuffOut,
+    Jnt,
 )
-from exoarm.physics.dispatch import ChoiceType
-from exoarm.physics.loop import evaluate, forces
+from exoarm.physics.dispatch import ChoiceType, intent
+from exoarm.physics.loop import evaluate, samples
+from exoarm.physics.signals import IntentSignals
 from exoarm.physics.structure import n_cuffs, n_joints
 
 _ODES: dict[str, Any] = {}
@@ -91,8 +116,8 @@ def observe(sys, t, y, p, w, dy, stage2):
 
 @overload(observe, jit_options=INLINE)
 def _ov_observe(sys, t, y, p, w, dy, stage2):
-    return _by_system(sys, lambda sys, t, y, p, w, dy, stage2: forces(sys, t, y, p, w, dy,
-                                                                      stage2),
+    return _by_system(sys, lambda sys, t, y, p, w, dy, stage2: samples(sys, t, y, p, w, dy,
+                                                                       stage2),
                       lambda fn: lambda sys, t, y, p, w, dy, stage2: None)
 
 
@@ -122,6 +147,48 @@ def _record_loop(sys, w: np.ndarray, y: np.ndarray, p: np.ndarray, acc: np.ndarr
         acc[ACC_SUM_TH2 + j] += e * e
         if abs(e) > acc[ACC_PEAK_ERR + j]:
             acc[ACC_PEAK_ERR + j] = abs(e)
+    if p[ALL_METRICS] != 0.0:
+        _record_all(sys, w, y, p, acc, m)
+
+
+@jit
+def _record_all(sys, w: np.ndarray, y: np.ndarray, p: np.ndarray, acc: np.ndarray,
+                m: int) -> None:
+    """The sums of :func:`_record_loop` that need the joint outputs: interaction forces,
+    settling and overshoot toward the final intent, voltage, energy and work."""
+    k = acc[ACC_COUNT] - 1.0  # this sample's grid index
+    N = round((p[T_FINAL] - p[T_START]) / p[DT])
+    t = p[T_START] + (p[T_FINAL] - p[T_START]) * k / N
+    first, last = k == 0.0, k == N
+    for c in range(n_cuffs(sys, p)):
+        F = lget(w, W_CUFF + CUFF_OUT * c + CuffOut.F_H, m)
+        acc[ACC_SUM_FH2 + c] += F * F
+        acc[ACC_PEAK_FH + c] = max(acc[ACC_PEAK_FH + c], abs(F))
+    n = n_joints(sys, p)
+    for j in range(n):
+        if first:
+            target, _ = intent(sys, p, j, 0, IntentSignals(p[T_FINAL], p[THETA0 + j],
+                                                           p[OMEGA0 + j]))
+            acc[ACC_TARGET + j] = target
+            acc[ACC_LAST_OUT + j] = -1.0
+        target = acc[ACC_TARGET + j]
+        step = target - p[THETA0 + j]
+        dev = lget(y, j, m) - target
+        if abs(dev) > SETTLING_BAND * abs(step):
+            acc[ACC_LAST_OUT + j] = t
+        acc[ACC_OVER + j] = max(acc[ACC_OVER + j], dev if step >= 0.0 else -dev)
+        o = W_JNT + JNT_OUT * j
+        U, u_M = lget(w, o + Jnt.U_S, m), lget(w, o + Jnt.U_M, m)
+        acc[ACC_PEAK_U + j] = max(acc[ACC_PEAK_U + j], abs(U))
+        if abs(U) >= LIMIT_FRACTION * p[UMAX + j]:
+            acc[ACC_AT_LIMIT + j] += 1.0
+        power = U * u_M / (p[MU + j] * p[KT + j])  # U I, with u_M = mu k_t I (Eq. 14, 16)
+        work = u_M * lget(y, n + j, m)
+        acc[ACC_SUM_PE + j] += power
+        acc[ACC_SUM_PM + j] += work
+        if first or last:
+            acc[ACC_EDGE_PE + j] += power
+            acc[ACC_EDGE_PM + j] += work
 
 
 def start_check(sys, p, w, y, dy, Q):
