@@ -1,4 +1,4 @@
-"""Command line: ``exoarm simulate``, ``exoarm optimize`` and ``exoarm reproduce``.
+"""Command line: ``exoarm simulate``, ``optimize``, ``compare`` and ``reproduce``.
 
 Errors a user can cause print one line, ``exoarm: error: ...``, and exit with status 2;
 no traceback.
@@ -114,6 +114,36 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_compare(args: argparse.Namespace) -> int:
+    from exoarm.figures import save_overlays
+    from exoarm.model.load import load_model
+    from exoarm.progress import Progress
+    from exoarm.reports.compare import compare, table
+    from exoarm.runfolder import run_folder, write_json
+
+    model = load_model(args.model, _overrides(args.set))
+    names = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    result, runs = compare(model, names, scenario=args.scenario, tune=args.tune,
+                           objective=args.objective, budget=args.budget, seed=args.seed,
+                           workers=args.workers,
+                           progress=Progress(enabled=False if args.quiet else None))
+    out = Path(args.out) if args.out else Path("runs") / f"compare-{model.name}"
+    with run_folder(out) as tmp:
+        write_json(tmp / "compare.json", result)
+        how = (f"tuned by BCMO, {args.budget} evaluations, seed {args.seed}" if args.tune
+               else "shipped gains")
+        (tmp / "compare.md").write_text(
+            f"# Controllers on {model.name}, {result['scenario']} scenario ({how})\n\n"
+            + "\n".join(table(result)) + "\n", encoding="utf-8")
+        save_overlays(runs, tmp)
+    if args.json:
+        print(json.dumps(json.loads((out / "compare.json").read_text()), indent=2))
+    else:
+        print("\n".join(table(result)))
+        print(f"wrote {out}/")
+    return 0
+
+
 def cmd_reproduce(args: argparse.Namespace) -> int:
     from exoarm.progress import Progress
     from exoarm.reports.reproduce import reproduce
@@ -134,6 +164,8 @@ EXAMPLES = {
                  "--set cuffs.3.axis=y"),
     "optimize": ("example:\n  exoarm optimize paper2023 --vars controller.H1=1:500,"
                  "controller.H2=1:500 --objective rms_eF4 --seed 0 --store runs/tune.sqlite"),
+    "compare": ("examples:\n  exoarm compare                   # six controllers, shipped gains"
+                "\n  exoarm compare --tune --scenario minimum-jerk --budget 550 --seed 0"),
     "reproduce": ("examples:\n  exoarm reproduce                 # the report in "
                   "runs/reproduce/, short study\n  exoarm reproduce --study full    "
                   "# the complete optimization study"),
@@ -188,6 +220,30 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--json", action="store_true", help="print the result as JSON")
     opt.add_argument("--quiet", action="store_true", help="no progress lines")
     opt.set_defaults(func=cmd_optimize)
+    from exoarm.reports.compare import LIBRARY, SCENARIOS
+
+    cmp = command("compare", "run controllers side by side on one arm, wearer and objective")
+    cmp.add_argument("model", nargs="?", default="paper2023",
+                     help="shipped model name or TOML path (default paper2023)")
+    cmp.add_argument("--controllers", default=",".join(LIBRARY), metavar="A,B,...",
+                     help=f"controller types (default {','.join(LIBRARY)})")
+    cmp.add_argument("--scenario", choices=SCENARIOS, default=None,
+                     help="make the model's step a minimum-jerk reach or a sinusoid")
+    cmp.add_argument("--tune", action="store_true",
+                     help="tune each controller's gains by BCMO (CMA-ES beside it)")
+    cmp.add_argument("--objective", default="rms_eF4",
+                     help="what tuning minimises and the table ranks by (as for optimize)")
+    cmp.add_argument("--budget", type=int, default=550,
+                     help="evaluations per tuning run (default 550)")
+    cmp.add_argument("--seed", type=int, default=0, help="optimizer seed")
+    cmp.add_argument("--workers", type=int, default=None, help="threads (default all cores)")
+    cmp.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                     help="model overrides, as for simulate")
+    cmp.add_argument("--out", help="run folder (default runs/compare-MODEL)")
+    cmp.add_argument("--json", action="store_true", help="print the comparison as JSON")
+    cmp.add_argument("--quiet", action="store_true", help="no progress lines")
+    cmp.set_defaults(func=cmd_compare)
+
     rep = command("reproduce", "reproduce the paper under each reading")
     rep.add_argument("--out", default="runs/reproduce", help="run folder")
     rep.add_argument("--model", default="paper2023", help=argparse.SUPPRESS)

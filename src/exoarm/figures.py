@@ -1,11 +1,13 @@
 """The paper's figures from a :class:`~exoarm.simulation.result.SimulationResult`.
 
 Fig. 3: joint angles against the desired angles; Fig. 4: joint speeds against the desired
-speeds; Fig. 5: desired against measured interaction force at each cuff.
+speeds; Fig. 5: desired against measured interaction force at each cuff. And overlays
+of several runs (a comparison of controllers): angles, cuff forces, motor voltages.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -104,6 +106,74 @@ def save_figures(result: SimulationResult, folder: Path, prefix: str = "") -> li
     for kind in KINDS:
         fig = plot_result(result, kind)
         path = Path(folder) / f"{prefix}{FILES[kind]}"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+OVERLAYS = {"angles": "compare_angles.png", "forces": "compare_forces.png",
+            "voltages": "compare_voltages.png"}
+
+
+def plot_overlay(results: Mapping[str, SimulationResult], kind: str = "angles") -> Figure:
+    """Several runs of one arm drawn over each other, one colour per run.
+
+    Parameters
+    ----------
+    results : mapping of label to SimulationResult
+        Runs of models with the same joints and cuffs (a comparison's controllers).
+    kind : {"angles", "forces", "voltages"}
+        Joint angles (rad) with the intended ones dashed, the wearer's cuff forces F_H
+        (N), or the motor voltages U (V) with the limits dotted.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if kind not in OVERLAYS:
+        raise ValueError(f"kind must be one of {', '.join(OVERLAYS)}, got {kind!r}")
+    first = next(iter(results.values()))
+    n = first.F_H.shape[1] if kind == "forces" else first.theta.shape[1]
+    fig, axes = _grid(n, None)
+    for k, (label, r) in enumerate(results.items()):
+        signal = {"angles": r.theta, "forces": r.F_H, "voltages": r.U_s}[kind]
+        for i in range(n):
+            axes[i].plot(r.t, signal[:, i], lw=0.9, color=f"C{k}", label=label)
+    for i in range(n):
+        a = axes[i]
+        if kind == "angles":
+            a.plot(first.t, first.theta_ds[:, i], color="k", ls="--", lw=1.0,
+                   label="intended")
+            a.set_ylabel(rf"$\theta_{i + 1}$ (rad)")
+        elif kind == "forces":
+            a.set_ylabel(f"cuff {i + 1} $F_H$ (N)")
+        else:
+            umax = first.model.motors.Umax[i]
+            for sign in (-1, 1):
+                a.axhline(sign * umax, color="k", ls=":", lw=0.8)
+            a.set_ylabel(f"$U_{i + 1}$ (V)")
+        a.grid(True, alpha=0.3)
+    for a in axes[max(0, n - 2):n]:
+        a.set_xlabel("time t (s)")
+    axes[0].legend(loc="best", fontsize=7)
+    title = {"angles": "Joint angles", "forces": "Interaction forces at the cuffs",
+             "voltages": "Motor voltages"}[kind]
+    fig.suptitle(f"{title}: {first.model.name}, {first.model.scenario.intent.type} "
+                 "scenario", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def save_overlays(results: Mapping[str, SimulationResult], folder: Path,
+                  prefix: str = "") -> list[Path]:
+    """Write the three overlays as PNG files into ``folder``; returns their paths."""
+    import matplotlib.pyplot as plt
+
+    paths = []
+    for kind, name in OVERLAYS.items():
+        fig = plot_overlay(results, kind)
+        path = Path(folder) / f"{prefix}{name}"
         fig.savefig(path, dpi=110)
         plt.close(fig)
         paths.append(path)

@@ -46,7 +46,7 @@ def _message(model: Model, status: int, info: np.ndarray, p: np.ndarray | None =
 
 
 def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
-             check: bool = True) -> SimulationResult:
+             check: bool = True, metrics: str = "all") -> SimulationResult:
     """Simulate the model's scenario and return the sampled trajectory.
 
     Parameters
@@ -58,6 +58,8 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
     check : bool
         Raise :class:`~exoarm.errors.SimulationError` if the run fails (default). With
         False, the partial result is returned and ``result.stats.status`` says why.
+    metrics : str
+        ``"all"`` (default) or ``"forces"``, as in :func:`simulate_batch`.
 
     Returns
     -------
@@ -78,6 +80,7 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
     # the states and times of the grid (the output signals are checked when asked for)
     require(8.0 * (N + 1) * (1 + 3 * n), f"scenario.T / solver.dt: {N + 1:.4g} output samples")
     P = pack(model)[None, :]
+    P[0, L.ALL_METRICS] = _metrics_flag(metrics)
     ny = int(P[0, L.N_STATE])
     Y = np.full((1, N + 1, ny), np.nan)
     acc = np.zeros((1, L.ACC_SIZE))
@@ -107,6 +110,12 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
                           naccept=int(cnt[0, L.CNT_NACCEPT]),
                           nreject=int(cnt[0, L.CNT_NREJECT]), status=st, message=message,
                           wall_time=wall, compile_time=compile_time))
+
+
+def _metrics_flag(metrics: str) -> float:
+    if metrics not in ("all", "forces"):
+        raise ValueError(f"metrics must be 'all' or 'forces', got {metrics!r}")
+    return 1.0 if metrics == "all" else 0.0
 
 
 def _metrics(acc: np.ndarray, p: np.ndarray, n: int, nc: int) -> Metrics:
@@ -178,10 +187,9 @@ def simulate_batch(model: Model,
     rows = _as_rows(overrides)
     if not rows:
         raise ValueError("simulate_batch: no runs given")
-    if metrics not in ("all", "forces"):
-        raise ValueError(f"simulate_batch: metrics must be 'all' or 'forces', got {metrics!r}")
+    flag = _metrics_flag(metrics)
     P = pack_batch(model, rows)
-    P[:, L.ALL_METRICS] = 1.0 if metrics == "all" else 0.0
+    P[:, L.ALL_METRICS] = flag
     shapes = {(int(r[L.N_JOINTS]), int(r[L.N_CUFFS])) for r in P}
     if len(shapes) != 1:
         raise ValueError("simulate_batch: every run must have the same joints and cuffs")

@@ -18,7 +18,8 @@ GAINS = {  # five rows each: more rows than the 2 threads, so they go through la
                    ((20.0, 2.0), (5.0, 0.5), (150.0, 10.0), (1.0, 0.1), (60.0, 15.0))],
     "impedance": [{"K": k, "D": d} for k, d in
                   ((5.0, 1.0), (50.0, 5.0), (0.5, 0.1), (150.0, 15.0), (20.0, 0.02))],
-    "transparent": [{"Kf": kf} for kf in (10.0, 0.0, 1.0, 30.0, 3.0)],
+    "transparent": [{"Kf": kf, "Dt": dt} for kf, dt in
+                    ((10.0, 0.0), (0.0, 1.0), (1.0, 0.1), (30.0, 2.0), (3.0, 0.0))],
     "admittance": [{"Mv": mv, "Dv": dv, "Kv": kv} for mv, dv, kv in
                    ((0.1, 0.5, 20.0), (1.0, 2.0, 5.0), (0.02, 0.1, 100.0), (3.0, 10.0, 1.0),
                     (0.3, 0.05, 50.0))],

@@ -20,7 +20,7 @@ from exoarm.components.registry import Param, controller
     Param("Dv", "N m s/rad", "virtual damping", default=0.5, check="positive",
           tune=(0.01, 20.0)),
     Param("Kv", "N m s/rad", "gain of the inner velocity loop", default=20.0,
-          check="nonnegative", tune=(0.1, 200.0)),
+          check="nonnegative", tune=(0.1, 500.0)),
 ], states=[Param("omega_v", "rad/s", "the virtual joint's speed", per="joint")],
    doc="Admittance: measured force into a virtual mass-damper tracked by a velocity loop")
 def admittance(s, Mv, Dv, Kv):

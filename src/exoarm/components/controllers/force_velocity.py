@@ -16,7 +16,7 @@ from exoarm.components.registry import Param, controller
 @controller("force-velocity", params=[
     Param("H1", "", "force-feedback gain on u_E", default=101.0, symbol="H1, Eq. 12",
           tune=(1.0, 500.0)),
-    Param("H3", "N m s/rad", "joint-velocity gain", default=20.0, tune=(0.1, 200.0)),
+    Param("H3", "N m s/rad", "joint-velocity gain", default=20.0, tune=(0.1, 500.0)),
 ], doc="Force and velocity feedback (Nguyen et al. 2024, as read from its abstract)")
 def force_velocity(s, H1, H3):
     """u_C = H1 u_E + H3 (omega_ds - omega), N m, through Eq. (13)."""

@@ -16,9 +16,9 @@ from exoarm.components.registry import Param, controller
 
 @controller("impedance", drive="inverse-static", params=[
     Param("K", "N m/rad", "virtual joint stiffness", default=5.0, check="nonnegative",
-          tune=(0.1, 200.0)),
+          tune=(0.1, 500.0)),
     Param("D", "N m s/rad", "virtual joint damping", default=1.0, check="nonnegative",
-          tune=(0.01, 20.0)),
+          tune=(0.01, 100.0)),
 ], doc="Joint impedance about the intended motion, gravity and friction compensated")
 def impedance(s, K, D):
     """u_C = K (theta_ds - theta) + D (omega_ds - omega) + G(theta) + b omega, N m."""

@@ -14,9 +14,9 @@ from exoarm.components.registry import Param, controller
 
 @controller("pd-gravity", drive="inverse-static", params=[
     Param("Kp", "N m/rad", "joint stiffness toward the intended angle", default=20.0,
-          check="nonnegative", tune=(0.1, 200.0)),
+          check="nonnegative", tune=(0.1, 500.0)),
     Param("Kd", "N m s/rad", "joint damping toward the intended speed", default=2.0,
-          check="nonnegative", tune=(0.01, 20.0)),
+          check="nonnegative", tune=(0.01, 100.0)),
 ], doc="Joint PD toward the intended motion with gravity compensation")
 def pd_gravity(s, Kp, Kd):
     """u_C = Kp (theta_ds - theta) + Kd (omega_ds - omega) + G(theta), N m."""

@@ -1,0 +1,256 @@
+"""Controllers side by side: the same arm, wearer, scenario and objective for each.
+
+:func:`compare` runs each controller with its shipped gains or, with ``tune=True``, with
+the gains BCMO finds for the objective within the budget (CMA-ES runs beside it on the
+same budget, and its best is reported next to BCMO's). Every tuning run of every
+controller goes in lockstep (:func:`exoarm.optimization.lockstep.run_together`), so
+their batches pool. The result is a JSON-ready dict; :func:`table` renders it as
+markdown and :func:`exoarm.figures.save_overlays` draws the runs over each other.
+
+Fairness: one objective, one evaluation budget, one optimizer seed and the tuning
+bounds each controller declares beside its parameters; every law drives the same motors
+under the same voltage limit (torque laws through the motors' inverse static model).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from exoarm.errors import ModelError
+from exoarm.model.components import registered, types_of
+from exoarm.model.params import Model
+from exoarm.optimization import baselines
+from exoarm.optimization.bcmo import BCMO, run
+from exoarm.optimization.lockstep import run_together
+from exoarm.optimization.objectives import Objective, Variable, parse_objective
+from exoarm.progress import QUIET, Progress
+from exoarm.resources import require_rows
+from exoarm.simulation.result import SimulationResult
+from exoarm.simulation.simulate import simulate, simulate_batch
+
+LIBRARY = ("hybrid", "force-velocity", "pd-gravity", "impedance", "transparent", "admittance")
+SCENARIOS = ("step", "minimum-jerk", "sinusoid")
+NP = 50             # BCMO population, the paper's
+REACH = 2.0         # s, duration of the minimum-jerk reach made from a step
+SWING = 0.25        # Hz, frequency of the sinusoid made from a step
+METHODS = ("BCMO", "CMA-ES")
+
+
+def with_controller(model: Model, name: str) -> Model:
+    """The model driven by controller type ``name`` (its shipped gains unless the model
+    already has that type)."""
+    if model.controller.type == name:
+        return model
+    if registered("controller", name) is None:
+        raise ModelError(f"--controllers: unknown controller type {name!r} (types: "
+                         f"{', '.join(types_of('controller'))})")
+    return model.with_overrides({"controller.type": name})
+
+
+def with_scenario(model: Model, name: str | None) -> Model:
+    """The model's step scenario as scenario ``name``: a minimum-jerk reach to the same
+    angles over :data:`REACH` s, or a sinusoid between the start and those angles at
+    :data:`SWING` Hz, starting at rest (None or the model's own type: unchanged)."""
+    intent = model.scenario.intent
+    if name is None or name == intent.type:
+        return model
+    if name not in SCENARIOS:
+        raise ModelError(f"--scenario: unknown scenario {name!r} ({', '.join(SCENARIOS)})")
+    if intent.type != "step":
+        raise ModelError(f"--scenario {name}: made from a step scenario, and this model's "
+                         f"is {intent.type!r}; set scenario.type and its fields instead")
+    start = np.array(model.scenario.theta0)
+    target = np.array(intent.params["theta_ds"])
+    if name == "minimum-jerk":
+        return model.with_overrides({"scenario.type": name, "scenario.target": list(target),
+                                     "scenario.duration": REACH})
+    return model.with_overrides({"scenario.type": name,
+                                 "scenario.center": list((start + target) / 2),
+                                 "scenario.amplitude": list((target - start) / 2),
+                                 "scenario.frequency": SWING,
+                                 "scenario.phase": [-math.pi / 2] * model.n_joints})
+
+
+def tuned_variables(model: Model) -> tuple[Variable, ...]:
+    """Every parameter of the model's controller, within its declared tuning bounds."""
+    spec = registered("controller", model.controller.type)
+    out = tuple(Variable(f"controller.{p.name}", *p.tune) for p in spec.params
+                if p.per == "scalar" and p.tune is not None)
+    if not out:
+        raise ModelError(f"controller type {spec.name!r} declares no tuning bounds")
+    return out
+
+
+def _objective_of(model: Model, variables: Sequence[Variable], objective: Objective,
+                  workers: int | None) -> Callable[[np.ndarray], np.ndarray]:
+    """(k, d) points -> objective values, each distinct point simulated once."""
+    seen: dict[tuple[float, ...], float] = {}
+
+    def evaluate(pts: np.ndarray) -> np.ndarray:
+        keys = [tuple(float(v) for v in x) for x in np.atleast_2d(pts)]
+        new = list(dict.fromkeys(k for k in keys if k not in seen))
+        if new:
+            rows = [{v.path: x for v, x in zip(variables, k, strict=True)} for k in new]
+            b = simulate_batch(model, rows, workers=workers, metrics=objective.metrics)
+            for k, m, st in zip(new, b.metrics, b.status, strict=True):
+                seen[k] = objective.of_metrics(m.to_dict(), int(st))
+        return np.array([seen[k] for k in keys])
+
+    return evaluate
+
+
+def tune_all(models: dict[str, Model], objective: Objective, budget: int, seed: int,
+             workers: int | None = None, progress: Progress = QUIET, where: str = ""
+             ) -> dict[str, dict[str, Any]]:
+    """BCMO and CMA-ES for every controller, in lockstep; per controller and method the
+    best gains, their objective value and the evaluations spent."""
+    generations = max(1, budget // NP - 1)
+    names = list(models)
+    variables = {c: tuned_variables(models[c]) for c in names}
+    objectives = {c: _objective_of(models[c], variables[c], objective, workers) for c in names}
+    width = 1 + max(len(v) for v in variables.values())
+
+    def tagged(k: int, f: Callable) -> Callable[[np.ndarray], np.ndarray]:
+        d = len(variables[names[k]])
+
+        def call(X: np.ndarray) -> np.ndarray:
+            X = np.atleast_2d(X)
+            padded = np.zeros((len(X), width))
+            padded[:, 0], padded[:, 1:1 + d] = k, X
+            return f(padded)
+        return call
+
+    def evaluate(rows: np.ndarray) -> np.ndarray:  # the pooled points of every job
+        out = np.empty(len(rows))
+        for k, c in enumerate(names):
+            mine = rows[:, 0] == k
+            if mine.any():
+                out[mine] = objectives[c](rows[mine, 1:1 + len(variables[c])])
+        return out
+
+    jobs = []
+    for k, c in enumerate(names):
+        box = [(v.low, v.high) for v in variables[c]]
+        jobs.append(lambda f, k=k, box=box: run(
+            BCMO(box, np_=NP, generations=generations, seed=seed), tagged(k, f)))
+        jobs.append(lambda f, k=k, box=box: baselines.cma_es(tagged(k, f), box,
+                                                             NP * (generations + 1), seed))
+    with progress.phase(f"tuning {where}".strip(), len(jobs) * NP * (generations + 1),
+                        "evaluations") as phase:
+        results = run_together(jobs, evaluate, on_batch=phase.advance)
+    out = {}
+    for k, c in enumerate(names):
+        out[c] = {m: {"gains": {v.path.split(".")[1]: float(x)
+                                for v, x in zip(variables[c], r.x, strict=True)},
+                      "objective": float(r.fun), "nfev": int(r.nfev)}
+                  for m, r in zip(METHODS, results[2 * k:2 * k + 2], strict=True)}
+    return out
+
+
+def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
+            scenario: str | None = None, tune: bool = False, objective: str = "rms_eF4",
+            budget: int = 550, seed: int = 0, workers: int | None = None,
+            progress: Progress = QUIET, where: str = ""
+            ) -> tuple[dict[str, Any], dict[str, SimulationResult]]:
+    """Each controller on the model's arm, wearer and (optionally converted) scenario.
+
+    Parameters
+    ----------
+    model : Model
+    controllers : sequence of str
+        Controller types, :data:`LIBRARY` by default.
+    scenario : str, optional
+        ``"step"``, ``"minimum-jerk"`` or ``"sinusoid"`` (see :func:`with_scenario`).
+    tune : bool
+        Tune every controller's declared parameters (BCMO, CMA-ES beside it).
+    objective : str
+        What tuning minimises and the table ranks by (``--objective`` of ``optimize``).
+    budget : int
+        Evaluations per tuning run (BCMO: NP 50, ``budget / 50 - 1`` generations).
+    seed : int
+        Seed of both optimizers.
+
+    Returns
+    -------
+    dict, dict of SimulationResult
+        The comparison (JSON-ready) and each controller's final run.
+    """
+    if not controllers:
+        raise ModelError("--controllers: name at least one controller type")
+    if len(set(controllers)) != len(controllers):
+        raise ModelError("--controllers: a controller is named twice")
+    if tune and budget < 2 * NP:
+        raise ModelError(f"--budget: at least {2 * NP} evaluations (NP {NP}, one "
+                         f"generation), got {budget}")
+    if tune:
+        require_rows(2 * len(controllers) * budget, f"--budget {budget}")
+    goal = parse_objective(objective, len(model.cuffs))
+    base = with_scenario(model, scenario)
+    models = {c: with_controller(base, c) for c in controllers}
+    t0 = time.perf_counter()
+    tuning = tune_all(models, goal, budget, seed, workers, progress, where) if tune else {}
+    t_tune = time.perf_counter() - t0
+    results: dict[str, SimulationResult] = {}
+    entries: dict[str, Any] = {}
+    with progress.phase(f"final runs {where}".strip(), len(models), "runs") as phase:
+        for c, m in models.items():
+            gains = (tuning[c]["BCMO"]["gains"] if tune else
+                     {p: v for p, v in m.controller.params.items()})
+            r = simulate(m, overrides={f"controller.{k}": v for k, v in gains.items()},
+                         check=False)
+            results[c] = r
+            mets = r.metrics.to_dict()
+            entries[c] = {"gains": gains, "status": r.stats.status, "message": r.stats.message,
+                          "objective": goal.of_metrics(mets, r.stats.status),
+                          "metrics": mets, "nfev": r.stats.nfev,
+                          **({"tuning": tuning[c]} if tune else {})}
+            phase.advance()
+    ranking = sorted(entries, key=lambda c: entries[c]["objective"])
+    return ({"model": model.name, "variant": model.variant,
+             "scenario": base.scenario.intent.type, "objective": goal.text,
+             "tuned": tune, "budget": budget if tune else None, "seed": seed if tune else None,
+             "rtol": model.solver.rtol, "atol": model.solver.atol,
+             "controllers": entries, "ranking": ranking,
+             "seconds": {"tuning": t_tune, "total": time.perf_counter() - t0}}, results)
+
+
+def _worst(values: Sequence[float]) -> float:
+    """The largest value, ignoring nan (a joint without a step); nan if all are."""
+    known = [v for v in values if not math.isnan(v)]
+    return max(known) if known else math.nan
+
+
+def _fmt(x: float, spec: str = ".3f") -> str:
+    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else (
+        "not settled" if x == math.inf else format(x, spec))
+
+
+def table(comparison: dict[str, Any]) -> list[str]:
+    """The comparison as a markdown table, best objective first."""
+    cmp = comparison
+    cma = " | CMA-ES best" if cmp["tuned"] else ""
+    lines = [f"| Controller | Gains | {cmp['objective']} (N){cma} | RMS F_H, all cuffs (N) "
+             "| Peak F_H (N) | RMS angle error (rad) | Settling, slowest joint (s) "
+             "| Overshoot, largest (%) | Peak U (V) | Time at the voltage limit, most "
+             "| Electrical energy (J) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|" + ("---|" if cma else "")]
+    for c in cmp["ranking"]:
+        e = cmp["controllers"][c]
+        m = e["metrics"]
+        gains = ", ".join(f"{k} {v:.4g}" for k, v in e["gains"].items())
+        if e["status"] != 0:
+            lines.append(f"| {c} | {gains} | failed: {e['message']} |" + " |" * (8 + bool(cma)))
+            continue
+        theta = float(np.sqrt(np.mean(np.square(m["rms_theta_error"]))))
+        beside = (f" | {e['tuning']['CMA-ES']['objective']:.4f}" if cma else "")
+        lines.append(
+            f"| {c} | {gains} | {e['objective']:.4f}{beside} | {m['rms_F_H_all']:.3f} "
+            f"| {m['peak_F_H_all']:.3f} | {theta:.4f} | {_fmt(_worst(m['settling_time']), '.2f')} "
+            f"| {_fmt(_worst(m['overshoot']), '.1f')} | {max(m['peak_U']):.2f} "
+            f"| {max(m['time_at_limit']):.2f} | {m['energy_all']:.1f} |")
+    return lines
