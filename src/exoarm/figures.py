@@ -112,8 +112,7 @@ def save_figures(result: SimulationResult, folder: Path, prefix: str = "") -> li
     return paths
 
 
-OVERLAYS = {"angles": "compare_angles.png", "forces": "compare_forces.png",
-            "voltages": "compare_voltages.png"}
+OVERLAYS = ("angles", "forces", "voltages")
 
 
 def plot_overlay(results: Mapping[str, SimulationResult], kind: str = "angles") -> Figure:
@@ -166,14 +165,15 @@ def plot_overlay(results: Mapping[str, SimulationResult], kind: str = "angles") 
 
 
 def save_overlays(results: Mapping[str, SimulationResult], folder: Path,
-                  prefix: str = "") -> list[Path]:
-    """Write the three overlays as PNG files into ``folder``; returns their paths."""
+                  stem: str = "compare") -> list[Path]:
+    """Write the three overlays into ``folder`` as ``<stem>_angles.png``,
+    ``<stem>_forces.png`` and ``<stem>_voltages.png``; returns their paths."""
     import matplotlib.pyplot as plt
 
     paths = []
-    for kind, name in OVERLAYS.items():
+    for kind in OVERLAYS:
         fig = plot_overlay(results, kind)
-        path = Path(folder) / f"{prefix}{name}"
+        path = Path(folder) / f"{stem}_{kind}.png"
         fig.savefig(path, dpi=110)
         plt.close(fig)
         paths.append(path)

@@ -101,6 +101,8 @@ def test_five_findings_at_the_top_follow_the_runs(report):
     conv = [r for r in summary["runs"] if r["tol"] == "converged"]
     converging = sum(r["claims"]["converges"] for r in conv)
     assert f"converge to 0.25 rad under {converging} of {len(conv)} readings" in head[1]
+    printed_step = summary["controllers"]["runs"]["printed/step"]
+    assert f"{printed_step['ranking'][0]} wins" in head[3] or "hybrid law wins" in head[3]
     printed = next(r for r in summary["runs"]
                    if r["reading"] == "printed" and r["tol"] == "ode45 default")
     assert f"{printed['claims']['rms_eF4']:.3f} N as the paper ran it" in head[0]
@@ -108,6 +110,7 @@ def test_five_findings_at_the_top_follow_the_runs(report):
     near = sum(rd["methods"]["BCMO"]["near_paper_point"]
                for rd in summary["study"]["readings"].values())
     assert head[4].startswith(f"- {near} of ")
+    assert "tuned the same way (100 evaluations" in head[3]
     assert summary["findings"] == head
 
 
@@ -124,8 +127,27 @@ def test_the_report_goes_into_the_docs_with_its_figures(report, tmp_path):
     page = publish(out, tmp_path)
     text = page.read_text()
     assert text.split("\n", 1)[1] == (out / "report.md").read_text().replace(
-        "](fig", "](reproduction/fig").replace("](landscape", "](reproduction/landscape")
+        "](fig", "](reproduction/fig").replace("](landscape", "](reproduction/landscape"
+                                                ).replace("](compare", "](reproduction/compare")
     shown = sorted(p.name for p in (tmp_path / "reproduction").iterdir())
     assert shown == sorted(["fig3_joint_angles.png", "fig4_joint_velocities.png",
                             "fig5_interaction_forces.png",
-                            *[f"landscape_{rd.key}.png" for rd in READINGS]])
+                            *[f"landscape_{rd.key}.png" for rd in READINGS],
+                            *[f"compare_{sc}_{kind}.png" for sc in ("step", "minimum_jerk")
+                              for kind in ("angles", "forces")]])
+
+
+def test_controller_comparison_is_tuned_and_ranked(report):
+    out, summary = report
+    cmp = summary["controllers"]
+    assert json.loads((out / "controllers.json").read_text())["runs"].keys() == cmp["runs"].keys()
+    assert set(cmp["runs"]) == {"printed/step", "printed/minimum-jerk"}
+    text = (out / "report.md").read_text()
+    for c in cmp["runs"].values():
+        values = [c["controllers"][k]["objective"] for k in c["ranking"]]
+        assert values == sorted(values) and len(values) == 6
+        for e in c["controllers"].values():
+            assert e["tuning"]["BCMO"]["nfev"] == e["tuning"]["CMA-ES"]["nfev"] == 100
+            assert e["objective"] == e["tuning"]["BCMO"]["objective"]
+        assert f"| {c['ranking'][0]} |" in text
+    assert (out / "compare_minimum_jerk_voltages.png").stat().st_size > 10_000

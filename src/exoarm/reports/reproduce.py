@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from exoarm.figures import save_figures
+from exoarm.figures import save_figures, save_overlays
 from exoarm.metrics import rms
 from exoarm.model.load import load_model
 from exoarm.progress import QUIET, Progress
@@ -165,7 +165,8 @@ def reproduce(out: str | Path, *, model: str = "paper2023", study: str = "short"
                 phase.advance()
     opt_study = (OS.run_study(model, list(READINGS), sizes[study], workers, progress)
                  if sizes[study] else None)
-    summary = {"model": model, "findings": findings(rows, opt_study),
+    controllers, compared = run_comparison(model, study, workers, progress)
+    summary = {"model": model, "findings": findings(rows, opt_study, controllers),
                "paper_rms_eF4": PAPER_RMS_EF4, "gains": PAPER_GAINS,
                "criteria": {"converge_rad": CONVERGE_TOL, "track_ratio": TRACK_RATIO,
                             "rms_eF4_match": "rounds to 0.46 N (|x - 0.46| < 0.005)"},
@@ -175,14 +176,19 @@ def reproduce(out: str | Path, *, model: str = "paper2023", study: str = "short"
             write_json(tmp / "study.json", opt_study)
             for key, rd in opt_study["readings"].items():
                 OS.landscape_figure(rd, tmp / f"landscape_{key}.png")
+        if controllers is not None:
+            write_json(tmp / "controllers.json", controllers)
+            for sc, final in compared.items():
+                save_overlays(final, tmp, stem=f"compare_{sc}".replace("-", "_"))
         save_figures(results[("printed", "ode45 default")], tmp)
         for reading in READINGS:
             sub = tmp / "readings" / reading.key
             sub.mkdir(parents=True)
             save_figures(results[(reading.key, "converged")], sub)
         write_json(tmp / "summary.json", summary)
-        (tmp / "report.md").write_text(_report(summary, rows, opt_study), encoding="utf-8")
-    return {**summary, "study": opt_study}
+        (tmp / "report.md").write_text(_report(summary, rows, opt_study, controllers),
+                                       encoding="utf-8")
+    return {**summary, "study": opt_study, "controllers": controllers}
 
 
 def _range(values: list[float], fmt: str = ".3f", unit: str = "") -> str:
@@ -191,7 +197,8 @@ def _range(values: list[float], fmt: str = ".3f", unit: str = "") -> str:
         f"{lo:{fmt}} to {hi:{fmt}}{unit}"
 
 
-def findings(rows: list[dict[str, Any]], study: dict[str, Any] | None) -> list[str]:
+def findings(rows: list[dict[str, Any]], study: dict[str, Any] | None,
+             controllers: dict[str, Any] | None = None) -> list[str]:
     """The five lines at the top of the report: what the reproduction found, each
     computed from the runs."""
     def row(reading: str, tol: str) -> dict[str, Any]:
@@ -215,13 +222,14 @@ def findings(rows: list[dict[str, Any]], study: dict[str, Any] | None) -> list[s
         f"{_range([r['claims']['rms_eF4'] for r in converged])} N "
         f"converged over the {n} readings.",
         f"- The joint angles converge to 0.25 rad under {holds['converges']} of {n} readings "
-        f"(largest final error {_range(finals, '.3f', ' rad')}).",
-        f"- The link forces track their desired values under {holds['tracks']} of {n} "
-        f"readings (worst RMS(e_F)/RMS(F_ds) of a link {_range(ratios, '.2f')}).",
+        f"(largest final error {_range(finals, '.3f', ' rad')}); the link forces track "
+        f"their desired values under {holds['tracks']} of {n} (worst RMS(e_F)/RMS(F_ds) "
+        f"of a link {_range(ratios, '.2f')}).",
         f"- ode45's default tolerance is "
         f"{'not converged' if max(moves) >= 0.005 else 'converged to 0.005 N'}: RMS(e_F4) "
         f"moves by {_range(moves)} N between it and the converged tolerance.",
     ]
+    lines.append(_controllers_finding(controllers))
     if study is None:
         lines.append("- The optimization study was not run (`--study none`).")
         return lines
@@ -235,6 +243,100 @@ def findings(rows: list[dict[str, Any]], study: dict[str, Any] | None) -> list[s
         f"the {rds[0]['grid_size']:,} values of the study's grid, whose minima are "
         f"{_range([rd['grid_min'] for rd in rds], '.4f')} N "
         f"(study `{study['size']['name']}`).")
+    return lines
+
+
+# the controller comparison of each study size: readings, evaluations per tuning run,
+# horizon (None: the paper's 20 s)
+COMPARE_PLAN = {"full": (tuple(r.key for r in READINGS), 550, None),
+                "short": (("printed",), 550, None), "quick": (("printed",), 100, 2.0)}
+COMPARE_SCENARIOS = ("step", "minimum-jerk")
+
+
+def run_comparison(model: str, study: str, workers: int | None = None,
+                   progress: Progress = QUIET) -> tuple[dict[str, Any] | None, dict]:
+    """Every controller of the library tuned by BCMO on RMS(e_F4) (CMA-ES beside it),
+    under the readings and scenarios of :data:`COMPARE_PLAN`, at the study's tolerance;
+    returns the comparisons (JSON-ready) and the final runs of the printed reading."""
+    from exoarm.reports import compare as C
+    from exoarm.reports import optimization_study as OS
+
+    if study not in COMPARE_PLAN:
+        return None, {}
+    keys, budget, T = COMPARE_PLAN[study]
+    out: dict[str, Any] = {"budget": budget, "objective": "rms_eF4",
+                           "tolerance": OS.STUDY_TOL, "T": T, "seed": 0, "runs": {}}
+    runs: dict[str, Any] = {}
+    todo = [(rd, sc) for rd in READINGS if rd.key in keys for sc in COMPARE_SCENARIOS]
+    for k, (rd, sc) in enumerate(todo, 1):
+        overrides = {"cuffs.3.axis": rd.axis3, "dynamics.variant": rd.variant,
+                     **OS.STUDY_TOL, **({"scenario.T": T} if T is not None else {})}
+        result, final = C.compare(load_model(model, overrides), C.LIBRARY, scenario=sc,
+                                  tune=True, budget=budget, seed=0, workers=workers,
+                                  progress=progress, where=f"{k}/{len(todo)} ({rd.key}, {sc})")
+        out["runs"][f"{rd.key}/{sc}"] = {"reading": rd.key, "label": rd.label, **result}
+        if rd.key == "printed":
+            runs[sc] = final
+    return out, runs
+
+
+def _verdict(cmp: dict[str, Any]) -> str:
+    """Which controller wins one comparison, by how much, and where the hybrid law is."""
+    ranking = cmp["ranking"]
+    value = {c: cmp["controllers"][c]["objective"] for c in ranking}
+    best = ranking[0]
+    if best == "hybrid":
+        second = ranking[1]
+        return (f"the hybrid law wins with {value[best]:.4f} N, "
+                f"{value[second] - value[best]:.4f} N below {second} ({value[second]:.4f} N)")
+    gap = value["hybrid"] - value[best]
+    return (f"{best} wins with {value[best]:.4f} N; the hybrid law is "
+            f"{ranking.index('hybrid') + 1} of {len(ranking)} at {value['hybrid']:.4f} N, "
+            f"{gap:.4f} N ({100 * gap / value['hybrid']:.0f} %) worse")
+
+
+def _controllers_finding(controllers: dict[str, Any] | None) -> str:
+    if controllers is None:
+        return "- The controller comparison was not run (`--study none`)."
+    runs = controllers["runs"]
+    step = [c for c in runs.values() if c["scenario"] == "step"]
+    wins = sum(c["ranking"][0] == "hybrid" for c in step)
+    printed = runs["printed/step"]
+    reach = runs["printed/minimum-jerk"]
+    same = printed["ranking"][0] == reach["ranking"][0]
+    return (f"- Against five other controllers, each tuned the same way ({controllers['budget']} "
+            f"evaluations of RMS(e_F4)), the hybrid law wins under {wins} of {len(step)} "
+            f"readings; as printed, {_verdict(printed)}; for a minimum-jerk reach the winner "
+            + ("is the same" if same else f"changes to {reach['ranking'][0]}") + ".")
+
+
+def _controllers_section(controllers: dict[str, Any] | None) -> list[str]:
+    from exoarm.reports import compare as C
+
+    if controllers is None:
+        return []
+    tol = controllers["tolerance"]
+    horizon = "20 s" if controllers["T"] is None else f"{controllers['T']:g} s (test-sized)"
+    lines = [
+        "## Is the hybrid law any better? (controller comparison)",
+        "",
+        f"Six controllers on the same arm, wearer and objective, each tuned by BCMO (NP 50, "
+        f"{controllers['budget']} evaluations, seed 0) over the bounds it declares, CMA-ES "
+        "beside it at the same budget; RelTol "
+        f"{tol['solver.rtol']:g}, AbsTol {tol['solver.atol']:g}, horizon {horizon}. "
+        "`force-velocity` is the authors' follow-up as read from its abstract; torque laws "
+        "reach the motors through their inverse static model, under the same voltage limit. "
+        "The minimum-jerk reach goes to the same angles over 2 s. Columns: RMS and peak of "
+        "the wearer's force F_H, RMS angle error over the joints, settling (2 % band) of the "
+        "slowest joint, the largest overshoot, peak |U|, the largest fraction of time a "
+        "motor sits at its limit (|U| ≥ 0.99 U_max), and the motors' electrical energy. "
+        "Numbers: `controllers.json`; the printed reading's runs drawn over each other: "
+        "`compare_<scenario>_<angles|forces|voltages>.png`.",
+        "",
+    ]
+    for cmp in controllers["runs"].values():
+        lines += [f"### {cmp['label']}, {cmp['scenario']} scenario", "",
+                  f"{_verdict(cmp)[0].upper()}{_verdict(cmp)[1:]}.", "", *C.table(cmp), ""]
     return lines
 
 
@@ -264,7 +366,8 @@ def _study_section(study: dict[str, Any] | None) -> list[str]:
 
 
 def _report(summary: dict[str, Any], rows: list[dict[str, Any]],
-            study: dict[str, Any] | None = None) -> str:
+            study: dict[str, Any] | None = None,
+            controllers: dict[str, Any] | None = None) -> str:
     printed = next(r for r in rows if r["reading"] == "printed" and r["tol"] == "ode45 default")
     conv = next(r for r in rows if r["reading"] == "printed" and r["tol"] == "converged")
     lines = [
@@ -323,6 +426,7 @@ def _report(summary: dict[str, Any], rows: list[dict[str, Any]],
         "reading's two tolerance rows.",
         "",
         *_study_section(study),
+        *_controllers_section(controllers),
         "## Figures",
         "",
         "The paper's run (as printed, ode45 defaults): Fig. 3 to 5 of the paper redrawn; "
@@ -336,6 +440,9 @@ def _report(summary: dict[str, Any], rows: list[dict[str, Any]],
         "",
         *([f"![RMS(e_F4) over the gains, {rd['label']}](landscape_{key}.png)\n"
            for key, rd in study["readings"].items()] if study else []),
+        *([f"![Tuned controllers, as printed, {sc}: {kind}](compare_{sc.replace('-', '_')}"
+           f"_{kind}.png)\n" for sc in COMPARE_SCENARIOS
+           for kind in ("angles", "forces")] if controllers else []),
         "## Runs",
         "",
         "| Reading | Tolerance | RMS(e_F) links 1..4 (N) | evaluations | wall (s) |",
