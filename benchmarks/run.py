@@ -4,7 +4,8 @@
 
 Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for both):
 
-(a) one exoarm simulation (states on the 1 kHz grid and the RMS metrics);
+(a) one exoarm simulation (states on the 1 kHz grid and the RMS force errors, like for
+    like with (c)), and the same with every metric;
 (b) 500 simulations with different gains through ``exoarm.simulate_batch`` (4 runs per
     thread in SIMD lanes), and the same with ``lanes=False`` (one run per thread);
 (c) the same single case through ``benchmarks/paper_numpy.py`` (NumPy + solve_ivp RK45,
@@ -14,6 +15,8 @@ Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for bot
     point BCMO visits again (it clips to the box, so corners recur) is not simulated
     again; also at rtol = atol = 1e-7 and 1e-8, since 1e-6 is not converged everywhere in
     the box (``python -m exoarm.reports.tolerance``);
+(e) ``exoarm compare --tune`` at rtol = atol = 1e-8: the six controllers of the library,
+    each tuned by BCMO and by CMA-ES with 550 evaluations of RMS(e_F4), then simulated;
 
 and prints each time with the ratio (c)/(a). Compilation is measured apart, in fresh
 processes: one ``exoarm.simulate`` with an empty kernel cache (compiles what a single
@@ -85,7 +88,9 @@ def main() -> None:
     overrides = {"controller.H1": gains[:, 0], "controller.H2": gains[:, 1]}
     exoarm.simulate_batch(model, {k: v[:2] for k, v in overrides.items()})
 
-    a_med, a_min = _median(lambda: exoarm.simulate(model), rep * 3)
+    # (a) like for like with (c): the trajectory and the force errors; then every metric
+    a_med, a_min = _median(lambda: exoarm.simulate(model, metrics="forces"), rep * 3)
+    a_all, _ = _median(lambda: exoarm.simulate(model), rep * 3)
     r = exoarm.simulate(model)
     b_med, b_min = _median(lambda: exoarm.simulate_batch(model, overrides), max(1, rep // 3))
     batch = exoarm.simulate_batch(model, overrides)
@@ -109,6 +114,14 @@ def main() -> None:
     d_fine = {tol: _median(lambda m=m, tol=tol: paper_optimization(m, tol), max(1, rep // 5))
               for tol, m in finer.items()}
 
+    from exoarm.reports.compare import LIBRARY, compare
+
+    converged = finer[1e-8]
+    compare(converged.with_overrides({"scenario.T": 0.2}), LIBRARY)  # load the kernels
+    t0 = time.perf_counter()
+    cmp, _ = compare(converged, LIBRARY, tune=True, budget=550, seed=0)
+    e_time = time.perf_counter() - t0
+
     cores = os.cpu_count()
     print(f"exoarm benchmark, {cores} cores, Python {sys.version.split()[0]}")
     print("paper case, T = 20 s, rtol = atol = 1e-6, 1 kHz grid")
@@ -120,6 +133,8 @@ def main() -> None:
           + (notice.strip().splitlines()[0] if notice.strip() else "(none)"))
     print(f"(a) exoarm single run:         median {1e3 * a_med:8.2f} ms  (min {1e3 * a_min:.2f}),"
           f" {r.stats.nfev} evaluations")
+    print(f"(a) the same with every metric (joint outputs at each sample): median "
+          f"{1e3 * a_all:8.2f} ms")
     print(f"(b) exoarm batch of 500 gains: median {b_med:8.3f} s   (min {b_min:.3f}), "
           f"{int(batch.nfev.sum())} evaluations, {np.sum(batch.status != 0)} failed")
     print(f"(b) the same, one run per thread: median {b1_med:8.3f} s   (min {b1_min:.3f});"
@@ -134,13 +149,18 @@ def main() -> None:
         print(f"(d) the same at rtol = atol = {tol:g}: median {med:8.3f} s   (min {low:.3f}), "
               f"best RMS(e_F4) {opt[tol].fun:.4f} N at H1 = {opt[tol].x[0]:.1f}, "
               f"H2 = {opt[tol].x[1]:.1f}")
+    print(f"(e) comparison: {len(LIBRARY)} controllers, each tuned by BCMO and CMA-ES with "
+          f"550 evaluations at rtol = atol = 1e-8, then simulated: {e_time:8.2f} s  "
+          f"[target <= 30]; winner {cmp['ranking'][0]} "
+          f"({cmp['controllers'][cmp['ranking'][0]]['objective']:.4f} N)")
     print(f"ratio (c)/(a) = {c_med / a_med:.0f}   [target >= 200]")
     d8 = d_fine[1e-8][0]
     print(f"targets: (c)/(a) >= 200 -> {'met' if c_med / a_med >= 200 else 'missed'}; "
           f"(d) at 1e-8 <= 1.5 s -> {'met' if d8 <= 1.5 else 'missed'}; "
           f"(d) at 1e-6 <= 1.2 s -> {'met' if d_med <= 1.2 else 'missed'}; "
           f"cold start <= 20 s -> {'met' if cold <= 20 else 'missed'}; "
-          f"cached start <= 1 s -> {'met' if warm <= 1 else 'missed'}")
+          f"cached start <= 1 s -> {'met' if warm <= 1 else 'missed'}; "
+          f"comparison <= 30 s -> {'met' if e_time <= 30 else 'missed'}")
     print(f"agreement: max |theta_exoarm - theta_scipy| = "
           f"{np.max(np.abs(r.theta - ref.y[:4].T)):.2e} rad")
 

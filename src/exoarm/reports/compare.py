@@ -105,10 +105,10 @@ def _objective_of(model: Model, variables: Sequence[Variable], objective: Object
 
 
 def tune_all(models: dict[str, Model], objective: Objective, budget: int, seed: int,
-             workers: int | None = None, progress: Progress = QUIET, where: str = ""
-             ) -> dict[str, dict[str, Any]]:
-    """BCMO and CMA-ES for every controller, in lockstep; per controller and method the
-    best gains, their objective value and the evaluations spent."""
+             workers: int | None = None, progress: Progress = QUIET, where: str = "",
+             methods: Sequence[str] = METHODS) -> dict[str, dict[str, Any]]:
+    """The ``methods`` (BCMO, CMA-ES) for every controller, in lockstep; per controller
+    and method the best gains, their objective value and the evaluations spent."""
     generations = max(1, budget // NP - 1)
     names = list(models)
     variables = {c: tuned_variables(models[c]) for c in names}
@@ -133,29 +133,35 @@ def tune_all(models: dict[str, Model], objective: Objective, budget: int, seed: 
                 out[mine] = objectives[c](rows[mine, 1:1 + len(variables[c])])
         return out
 
+    if not methods or any(m not in METHODS for m in methods):
+        raise ValueError(f"methods: some of {METHODS}, got {methods!r}")
     jobs = []
     for k, c in enumerate(names):
         box = [(v.low, v.high) for v in variables[c]]
-        jobs.append(lambda f, k=k, box=box: run(
-            BCMO(box, np_=NP, generations=generations, seed=seed), tagged(k, f)))
-        jobs.append(lambda f, k=k, box=box: baselines.cma_es(tagged(k, f), box,
-                                                             NP * (generations + 1), seed))
+        if "BCMO" in methods:
+            jobs.append(lambda f, k=k, box=box: run(
+                BCMO(box, np_=NP, generations=generations, seed=seed), tagged(k, f)))
+        if "CMA-ES" in methods:
+            jobs.append(lambda f, k=k, box=box: baselines.cma_es(
+                tagged(k, f), box, NP * (generations + 1), seed))
     with progress.phase(f"tuning {where}".strip(), len(jobs) * NP * (generations + 1),
                         "evaluations") as phase:
         results = run_together(jobs, evaluate, on_batch=phase.advance)
+    used = [m for m in METHODS if m in methods]
     out = {}
     for k, c in enumerate(names):
+        mine = results[len(used) * k:len(used) * (k + 1)]
         out[c] = {m: {"gains": {v.path.split(".")[1]: float(x)
                                 for v, x in zip(variables[c], r.x, strict=True)},
                       "objective": float(r.fun), "nfev": int(r.nfev)}
-                  for m, r in zip(METHODS, results[2 * k:2 * k + 2], strict=True)}
+                  for m, r in zip(used, mine, strict=True)}
     return out
 
 
 def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
             scenario: str | None = None, tune: bool = False, objective: str = "rms_eF4",
             budget: int = 550, seed: int = 0, workers: int | None = None,
-            progress: Progress = QUIET, where: str = ""
+            methods: Sequence[str] = METHODS, progress: Progress = QUIET, where: str = ""
             ) -> tuple[dict[str, Any], dict[str, SimulationResult]]:
     """Each controller on the model's arm, wearer and (optionally converted) scenario.
 
@@ -174,6 +180,9 @@ def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
         Evaluations per tuning run (BCMO: NP 50, ``budget / 50 - 1`` generations).
     seed : int
         Seed of both optimizers.
+    methods : sequence of str
+        Which of :data:`METHODS` tune (the gains are BCMO's; CMA-ES's best is reported
+        beside them).
 
     Returns
     -------
@@ -193,7 +202,10 @@ def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
     base = with_scenario(model, scenario)
     models = {c: with_controller(base, c) for c in controllers}
     t0 = time.perf_counter()
-    tuning = tune_all(models, goal, budget, seed, workers, progress, where) if tune else {}
+    if tune and "BCMO" not in methods:
+        raise ValueError("methods: BCMO gives the tuned gains, so it must be among them")
+    tuning = (tune_all(models, goal, budget, seed, workers, progress, where, methods)
+              if tune else {})
     t_tune = time.perf_counter() - t0
     results: dict[str, SimulationResult] = {}
     entries: dict[str, Any] = {}
@@ -233,7 +245,8 @@ def _fmt(x: float, spec: str = ".3f") -> str:
 def table(comparison: dict[str, Any]) -> list[str]:
     """The comparison as a markdown table, best objective first."""
     cmp = comparison
-    cma = " | CMA-ES best" if cmp["tuned"] else ""
+    cma = " | CMA-ES best" if cmp["tuned"] and "CMA-ES" in next(
+        iter(cmp["controllers"].values()))["tuning"] else ""
     lines = [f"| Controller | Gains | {cmp['objective']} (N){cma} | RMS F_H, all cuffs (N) "
              "| Peak F_H (N) | RMS angle error (rad) | Settling, slowest joint (s) "
              "| Overshoot, largest (%) | Peak U (V) | Time at the voltage limit, most "

@@ -248,8 +248,9 @@ def findings(rows: list[dict[str, Any]], study: dict[str, Any] | None,
 
 # the controller comparison of each study size: readings, evaluations per tuning run,
 # horizon (None: the paper's 20 s)
-COMPARE_PLAN = {"full": (tuple(r.key for r in READINGS), 550, None),
-                "short": (("printed",), 550, None), "quick": (("printed",), 100, 2.0)}
+COMPARE_PLAN = {"full": (tuple(r.key for r in READINGS), 550, None, ("BCMO", "CMA-ES")),
+                "short": (("printed",), 550, None, ("BCMO",)),
+                "quick": (("printed",), 100, 2.0, ("BCMO", "CMA-ES"))}
 COMPARE_SCENARIOS = ("step", "minimum-jerk")
 
 
@@ -263,8 +264,8 @@ def run_comparison(model: str, study: str, workers: int | None = None,
 
     if study not in COMPARE_PLAN:
         return None, {}
-    keys, budget, T = COMPARE_PLAN[study]
-    out: dict[str, Any] = {"budget": budget, "objective": "rms_eF4",
+    keys, budget, T, methods = COMPARE_PLAN[study]
+    out: dict[str, Any] = {"budget": budget, "objective": "rms_eF4", "methods": methods,
                            "tolerance": OS.STUDY_TOL, "T": T, "seed": 0, "runs": {}}
     runs: dict[str, Any] = {}
     todo = [(rd, sc) for rd in READINGS if rd.key in keys for sc in COMPARE_SCENARIOS]
@@ -273,7 +274,8 @@ def run_comparison(model: str, study: str, workers: int | None = None,
                      **OS.STUDY_TOL, **({"scenario.T": T} if T is not None else {})}
         result, final = C.compare(load_model(model, overrides), C.LIBRARY, scenario=sc,
                                   tune=True, budget=budget, seed=0, workers=workers,
-                                  progress=progress, where=f"{k}/{len(todo)} ({rd.key}, {sc})")
+                                  methods=methods, progress=progress,
+                                  where=f"{k}/{len(todo)} ({rd.key}, {sc})")
         out["runs"][f"{rd.key}/{sc}"] = {"reading": rd.key, "label": rd.label, **result}
         if rd.key == "printed":
             runs[sc] = final
@@ -321,8 +323,10 @@ def _controllers_section(controllers: dict[str, Any] | None) -> list[str]:
         "## Is the hybrid law any better? (controller comparison)",
         "",
         f"Six controllers on the same arm, wearer and objective, each tuned by BCMO (NP 50, "
-        f"{controllers['budget']} evaluations, seed 0) over the bounds it declares, CMA-ES "
-        "beside it at the same budget; RelTol "
+        f"{controllers['budget']} evaluations, seed 0) over the bounds it declares"
+        + (", CMA-ES beside it at the same budget" if "CMA-ES" in controllers["methods"]
+           else " (`--study full` runs CMA-ES beside it and every reading)")
+        + "; RelTol "
         f"{tol['solver.rtol']:g}, AbsTol {tol['solver.atol']:g}, horizon {horizon}. "
         "`force-velocity` is the authors' follow-up as read from its abstract; torque laws "
         "reach the motors through their inverse static model, under the same voltage limit. "
