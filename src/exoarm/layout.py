@@ -83,7 +83,7 @@ def _offsets(sizes: list[tuple[str, int]]) -> tuple[dict[str, int], int]:
 _P, SIZE = _offsets([
     ("N_JOINTS", 1), ("N_ROWS", 1), ("N_CUFFS", 1), ("N_MASSES", 1), ("N_STATE", 1),
     ("BEFORE_SWITCH", 1), ("HAS_INDUCTANCE", 1), ("LAW", 1), ("LAW_DRIVE", 1),
-    ("LAW_READS", 1),
+    ("LAW_READS", 1), ("INTENT", 1),
     ("GRAVITY", 3),
     ("DH", MAX_ROWS * DH_STRIDE),
     ("MASSES", MAX_MASSES * MASS_STRIDE),
@@ -106,10 +106,12 @@ N_MASSES = _P["N_MASSES"]
 N_STATE = _P["N_STATE"]                # length of the state vector
 BEFORE_SWITCH = _P["BEFORE_SWITCH"]    # 0 open, 1 shorted
 HAS_INDUCTANCE = _P["HAS_INDUCTANCE"]  # 1 if some L_a > 0: currents are states
-LAW = _P["LAW"]                        # code of a built-in controller type (LAW_CODES)
+LAW = _P["LAW"]                        # code of a built-in controller type (dispatch.library)
 LAW_DRIVE = _P["LAW_DRIVE"]            # 1 if u_C goes through the inverse motor model
 LAW_READS = _P["LAW_READS"]            # bits: READS_U_E, READS_U_F (signals the law reads)
 READS_U_E, READS_U_F = 1, 2
+INTENT = _P["INTENT"]                  # code of a built-in scenario type
+LIBRARY_CODE = {"controller": LAW, "scenario": INTENT}  # kinds dispatched by a code
 GRAVITY = _P["GRAVITY"]                # m/s^2, base frame
 DH = _P["DH"]
 MASSES = _P["MASSES"]
@@ -149,7 +151,7 @@ ALL_METRICS = _P["ALL_METRICS"]        # 1: every metric; 0: the force and angle
 # The columns that define a batch's structure: rows that agree on them can share SIMD
 # lanes (one loop over joints, rows, cuffs and masses for all lanes).
 STRUCTURE = ([N_JOINTS, N_ROWS, N_CUFFS, N_MASSES, N_STATE, BEFORE_SWITCH, HAS_INDUCTANCE,
-              LAW, LAW_DRIVE, LAW_READS]
+              LAW, LAW_DRIVE, LAW_READS, INTENT]
              + [DH + DH_STRIDE * r + Dh.IS_JOINT for r in range(MAX_ROWS)]
              + [CUFFS + CUFF_STRIDE * c + f for c in range(MAX_CUFFS)
                 for f in (Cuff.LINK, Cuff.JOINT)]

@@ -28,9 +28,9 @@ from exoarm._simd import ld, ldi
 from exoarm.layout import (
     BLOCK,
     BLOCK_SIZE,
-    LAW,
     LAW_DRIVE,
     LAW_READS,
+    LIBRARY_CODE,
     MAX_CUFFS,
     MAX_JOINTS,
     READS_U_E,
@@ -167,20 +167,28 @@ def _caller(k: Kernel, args: tuple[str, ...], first: tuple[str, ...] = ()) -> An
     return k.callers[key]
 
 
-# The built-in controllers share one compiled loop, as MuJoCo's actuators share one
-# step: the Choice names LIBRARY, the packed vector the law's code (layout.LAW), and the
-# port switches on it. A user's law is compiled into a loop of its own.
+# The built-in controllers (and scenarios) share one compiled loop, as MuJoCo's
+# actuators share one step: the Choice names LIBRARY, the packed vector the type's code
+# (layout.LIBRARY_CODE), and the port switches on it. A user's type is compiled into a
+# loop of its own.
 LIBRARY = "library"
 
 
-def library() -> list[str]:
-    """The built-in controller types, in the order of their codes."""
-    return sorted(n for (k, n), kern in _KERNELS.items() if k == "controller" and not kern.tag)
+def library(kind: str = "controller") -> list[str]:
+    """The built-in types of ``kind``, in the order of their codes."""
+    return sorted(n for (k, n), kern in _KERNELS.items() if k == kind and not kern.tag)
 
 
-def law_name(name: str) -> str:
-    """The controller part of a Choice for controller type ``name``."""
-    return LIBRARY if name in library() else name
+def library_name(kind: str, name: str) -> str:
+    """The ``kind`` part of a Choice for type ``name``: LIBRARY for a built-in type of a
+    kind dispatched by code, else the type itself."""
+    return LIBRARY if kind in LIBRARY_CODE and name in library(kind) else name
+
+
+def library_code(kind: str, name: str) -> int:
+    """The code of built-in type ``name`` of ``kind`` (0 for a user's type)."""
+    names = library(kind)
+    return names.index(name) if name in names else 0
 
 
 def law_codes(name: str) -> tuple[int, int, int]:
@@ -188,35 +196,40 @@ def law_codes(name: str) -> tuple[int, int, int]:
     in :func:`library` (0 for a user's law), 1 for the inverse-static drive, and the
     ``READS_*`` bits of the signals it reads (every bit for a user's law)."""
     k = kernel("controller", name)
-    names = library()
-    code = names.index(name) if name in names else 0
+    code = library_code("controller", name)
     bits = (READS_U_E if k.tag or reads(k.fn, "u_E") else 0) | \
         (READS_U_F if k.tag or reads(k.fn, "u_F") else 0)
     return code, int(k.spec.drive == "inverse-static"), bits
 
 
-def _library_caller() -> Any:
-    """``call(p, j, c, s) -> (u_C, rate)`` switching on the code of the built-in law."""
-    if (LIBRARY, ()) not in _LIBRARY:
-        lines = ["def call(p, j, c, s):", f"    code = ldi(p, {LAW})"]
+def _library_caller(kind: str) -> Any:
+    """``call(p, j, c, s)`` switching on the code of the built-in type of ``kind``: a
+    controller's ``(u_C, rate)``, a scenario's ``(theta_ds, omega_ds)``."""
+    if kind not in _LIBRARY:
+        lines = ["def call(p, j, c, s):", f"    code = ldi(p, {LIBRARY_CODE[kind]})"]
         namespace: dict[str, Any] = {"ld": ld, "ldi": ldi}
-        for code, name in enumerate(library()):
-            k = kernel("controller", name)
-            base = BLOCK["controller"]
+        for code, name in enumerate(library(kind)):
+            k = kernel(kind, name)
+            base = BLOCK[kind]
             values = [f"ld(p, {base + off}" + {"scalar": ")", "joint": " + j)"}[per]
                       for _, off, per in block_layout(k.spec)]
             namespace[f"fn{code}"] = k.fn
             call = f"fn{code}({', '.join(['s', *values])})"
-            lines += [f"    if code == {code}:",
-                      f"        return {call}" if k.spec.states else
-                      f"        return {call}, s.theta * 0.0"]
-        lines.append("    return s.theta * 0.0, s.theta * 0.0")
+            lines.append(f"    if code == {code}:")
+            if kind == "scenario":  # as vectors where the time is one (4 instants)
+                lines += [f"        a, b = {call}", "        return a + s.t * 0.0, b + s.t * 0.0"]
+            elif k.spec.states:
+                lines.append(f"        return {call}")
+            else:
+                lines.append(f"        return {call}, s.theta * 0.0")
+        lines.append("    return s.theta * 0.0, s.theta * 0.0" if kind == "controller" else
+                     "    return s.theta0 + s.t * 0.0, s.omega0 + s.t * 0.0")
         exec("\n".join(lines) + "\n", namespace)  # noqa: S102 (from the declarations)
-        _LIBRARY[(LIBRARY, ())] = jit_user(namespace["call"])
-    return _LIBRARY[(LIBRARY, ())]
+        _LIBRARY[kind] = jit_user(namespace["call"])
+    return _LIBRARY[kind]
 
 
-_LIBRARY: dict[tuple, Any] = {}
+_LIBRARY: dict[str, Any] = {}
 
 
 def reads(fn: Any, name: str, _seen: set | None = None) -> bool:
@@ -299,9 +312,9 @@ def _port(kind: str, doc: str) -> Any:
 
     @overload(port, jit_options=INLINE)
     def _ov_port(sys, p, j, c, s):
-        if kind == "controller" and isinstance(sys, ChoiceType) \
+        if kind in LIBRARY_CODE and isinstance(sys, ChoiceType) \
                 and sys.name_of(kind) == LIBRARY:
-            law = _library_caller()
+            law = _library_caller(kind)
             return lambda sys, p, j, c, s: law(p, j, c, s)
         call = _bound(sys, kind, ("s",))
         if call is None:

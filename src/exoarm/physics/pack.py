@@ -16,7 +16,7 @@ from exoarm import layout as L
 from exoarm.model import components
 from exoarm.model.params import Component, Model
 from exoarm.model.schema import Checker, param_value
-from exoarm.physics.dispatch import block_layout, law_codes
+from exoarm.physics.dispatch import block_layout, law_codes, library_code
 
 _SCALAR_KINDS = ("controller", "desired_force", "force_sensor", "scenario")
 
@@ -61,6 +61,7 @@ def pack(model: Model) -> np.ndarray:
                             "controller.type")
     p[L.N_STATE] = (2 + has_L + len(law.states)) * n
     p[L.LAW], p[L.LAW_DRIVE], p[L.LAW_READS] = law_codes(law.name)
+    p[L.INTENT] = library_code("scenario", sc.intent.type)
     p[L.BEFORE_SWITCH] = L.BEFORE_SWITCH_CODES[sc.before_switch]
     p[L.HAS_INDUCTANCE] = float(has_L)
     p[L.GRAVITY:L.GRAVITY + 3] = arm.gravity

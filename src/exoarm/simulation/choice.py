@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from exoarm.model.params import Model
-from exoarm.physics.dispatch import Choice, choice, law_name
+from exoarm.physics.dispatch import Choice, choice, library_name
 from exoarm.physics.pack import pack
 from exoarm.physics.structure import Structure
 
@@ -16,10 +16,11 @@ INERTIA_SAMPLES = 32
 def loop_choice_names(model: Model) -> tuple[tuple[str, str], ...]:
     """The component types and method of a model, by kind."""
     return (("dynamics", model.variant), ("human", model.human.type),
-            ("controller", law_name(model.controller.type)),
+            ("controller", library_name("controller", model.controller.type)),
             ("desired_force", model.desired_force.type),
             ("force_sensor", model.force_sensor.type),
-            ("scenario", model.scenario.intent.type), ("method", model.solver.method))
+            ("scenario", library_name("scenario", model.scenario.intent.type)),
+            ("method", model.solver.method))
 
 
 def loop_choice(model: Model, p: np.ndarray | None = None) -> Choice:
