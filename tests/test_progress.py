@@ -76,3 +76,21 @@ def test_durations(seconds, text):
     from exoarm.progress import _duration
 
     assert _duration(seconds) == text
+
+
+def test_a_compilation_inside_a_phase_is_left_out_of_its_time_left(monkeypatch):
+    import io
+
+    from exoarm import progress as P
+
+    clock = [100.0]
+    monkeypatch.setattr(P.time, "perf_counter", lambda: clock[0])
+    prog = P.Progress(io.StringIO(), every=1e9)
+    prog.terminal = False
+    with prog.phase("work", 100) as phase:
+        phase.update(10)       # the rate counts from here
+        clock[0] += 40.0       # a compilation of 40 s ...
+        P.discount(40.0)
+        clock[0] += 10.0       # ... then 10 s for 10 runs: 1 run/s
+        phase.update(20)
+        assert phase.line().endswith(", 80 s left")  # not 400 s: 10 runs in 50 s

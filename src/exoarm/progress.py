@@ -34,6 +34,18 @@ def _duration(seconds: float) -> str:
     return f"{seconds / 3600:.1f} h"
 
 
+_OPEN: set[Phase] = set()  # the phases now running, for :func:`discount`
+
+
+def discount(seconds: float) -> None:
+    """Leave ``seconds`` (a compilation in the middle of a phase) out of the rate of
+    every running phase, so that its time left is the work's."""
+    for phase in list(_OPEN):
+        with phase._lock:
+            if phase._first is not None:
+                phase._first = (phase._first[0] + seconds, phase._first[1])
+
+
 class Phase:
     """One named phase of :class:`Progress`; a context manager. Use :meth:`update` with
     the count done so far, or :meth:`advance`."""
@@ -50,6 +62,7 @@ class Phase:
 
     def __enter__(self) -> Phase:
         self._t0 = self._last = time.perf_counter()
+        _OPEN.add(self)
         if not self.owner.enabled:
             return self
         if self.owner.terminal:
@@ -118,6 +131,7 @@ class Phase:
 
     def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None,
                  tb: TracebackType | None) -> None:
+        _OPEN.discard(self)
         if self._bar is not None:
             self._bar.stop()
         elif self.owner.enabled and kind is None:

@@ -21,6 +21,7 @@ from numba.core.errors import TypingError
 
 from exoarm._jit import CACHE_DIR
 from exoarm.errors import ModelError
+from exoarm.progress import discount
 
 # Seconds on the 2-core machine the project is developed on, until measured here.
 _DEFAULT_SECONDS = {"single run": 20.0, "batch": 17.0, "one-run-per-thread": 15.0,
@@ -82,6 +83,7 @@ def prepare(dispatcher: Any, args: tuple, what: str) -> float:
               f"(first run only, about {about:.0f} s)", file=sys.stderr, flush=True)
     dispatcher.compile(sig)
     seconds = time.perf_counter() - t0
+    discount(seconds)  # not work: the running phases' time left leaves it out
     if not _compiled[0]:  # later compilations reuse what the first one built: shorter
         _remember(what, seconds)
     _compiled[0] = True

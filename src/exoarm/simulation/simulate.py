@@ -213,11 +213,12 @@ def simulate_batch(model: Model,
         candidates = [((sys, 0.0, VECTOR, *rest), "one-run-per-thread"),
                       ((sys, 0.0, 0.0, *rest), "one-instant")]
         in_vectors = ((sys, VECTOR, VECTOR, *rest), "batch")
-        if lanes and (len(idx) > threads or (1 < len(idx) <= 4 and threads <= 4
+        if lanes and (len(idx) > threads or (len(idx) <= 4 and threads <= 4
                                              and ready(driver.batch, in_vectors[0])
                                              and not ready(driver.batch, candidates[0][0]))):
-            # a small batch goes one run per thread, unless that means compiling a kernel
-            # when the lane kernel is at hand (the same numbers either way)
+            # a small batch (an optimizer's single trial point too) goes one run per
+            # thread, unless that means compiling a kernel when the lane kernel is at hand
+            # (the same numbers either way)
             candidates.insert(0, in_vectors)
         args = prepare_any(driver.batch, candidates)
         in_lanes = in_lanes and args[1] is VECTOR
