@@ -7,7 +7,8 @@ Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for bot
 (a) one exoarm simulation (states on the 1 kHz grid and the RMS force errors, like for
     like with (c)), and the same with every metric;
 (b) 500 simulations with different gains through ``exoarm.simulate_batch`` (4 runs per
-    thread in SIMD lanes), and the same with ``lanes=False`` (one run per thread);
+    thread in SIMD lanes; the force errors, then every metric), and the same with
+    ``lanes=False`` (one run per thread);
 (c) the same single case through ``benchmarks/paper_numpy.py`` (NumPy + solve_ivp RK45,
     t_eval on the 1 kHz grid);
 (d) the paper's optimization: BCMO, NP = 50, MaxGen = 10 (550 evaluations) over
@@ -92,9 +93,12 @@ def main() -> None:
     a_med, a_min = _median(lambda: exoarm.simulate(model, metrics="forces"), rep * 3)
     a_all, _ = _median(lambda: exoarm.simulate(model), rep * 3)
     r = exoarm.simulate(model)
-    b_med, b_min = _median(lambda: exoarm.simulate_batch(model, overrides), max(1, rep // 3))
+    b_med, b_min = _median(lambda: exoarm.simulate_batch(model, overrides, metrics="forces"),
+                           max(1, rep // 3))
+    b_all, _ = _median(lambda: exoarm.simulate_batch(model, overrides), max(1, rep // 3))
     batch = exoarm.simulate_batch(model, overrides)
-    b1_med, b1_min = _median(lambda: exoarm.simulate_batch(model, overrides, lanes=False),
+    b1_med, b1_min = _median(lambda: exoarm.simulate_batch(model, overrides, lanes=False,
+                                                           metrics="forces"),
                              max(1, rep // 3))
     c_med, c_min = _median(lambda: paper_numpy.simulate(rtol=1e-6, atol=1e-6), max(1, rep // 3))
     ref = paper_numpy.simulate(rtol=1e-6, atol=1e-6)
@@ -117,7 +121,8 @@ def main() -> None:
     from exoarm.reports.compare import LIBRARY, compare
 
     converged = finer[1e-8]
-    compare(converged.with_overrides({"scenario.T": 0.2}), LIBRARY)  # load the kernels
+    # load (or compile) every kernel the comparison uses, outside the timing
+    compare(converged.with_overrides({"scenario.T": 0.2}), LIBRARY, tune=True, budget=100)
     t0 = time.perf_counter()
     cmp, _ = compare(converged, LIBRARY, tune=True, budget=550, seed=0)
     e_time = time.perf_counter() - t0
@@ -137,6 +142,7 @@ def main() -> None:
           f"{1e3 * a_all:8.2f} ms")
     print(f"(b) exoarm batch of 500 gains: median {b_med:8.3f} s   (min {b_min:.3f}), "
           f"{int(batch.nfev.sum())} evaluations, {np.sum(batch.status != 0)} failed")
+    print(f"(b) the same with every metric: median {b_all:8.3f} s")
     print(f"(b) the same, one run per thread: median {b1_med:8.3f} s   (min {b1_min:.3f});"
           f" lanes {b1_med / b_med:.2f}x faster")
     print(f"(c) SciPy solve_ivp + NumPy:   median {c_med:8.3f} s   (min {c_min:.3f}), "
