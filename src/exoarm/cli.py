@@ -231,8 +231,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="make the model's step a minimum-jerk reach or a sinusoid")
     cmp.add_argument("--tune", action="store_true",
                      help="tune each controller's gains by BCMO (CMA-ES beside it)")
-    cmp.add_argument("--objective", default="rms_eF4",
-                     help="what tuning minimises and the table ranks by (as for optimize)")
+    cmp.add_argument("--objective", default=None,
+                     help="what tuning minimises and the table ranks by, as for optimize "
+                          "(default the last cuff's RMS force error: rms_eF4 on paper2023)")
     cmp.add_argument("--budget", type=int, default=550,
                      help="evaluations per tuning run (default 550)")
     cmp.add_argument("--seed", type=int, default=0, help="optimizer seed")

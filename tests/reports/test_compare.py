@@ -95,3 +95,20 @@ def test_bad_input_is_one_line(tmp_path, args, field):
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and field in lines[0] and "Traceback" not in p.stderr
     assert (out / "keep.txt").read_text() == "earlier"
+
+
+def test_verdicts_name_the_winner_and_survive_failed_runs():
+    from exoarm.reports.reproduce import _verdict
+
+    def cmp(values):
+        ranking = sorted(values, key=values.get)
+        return {"ranking": ranking, "controllers": {c: {"objective": v}
+                                                    for c, v in values.items()}}
+
+    text = _verdict(cmp({"hybrid": 0.4, "pd-gravity": 0.1, "impedance": 0.2}))
+    assert text.startswith("pd-gravity wins with 0.1000 N") and "3 of 3" in text
+    assert "0.3000 N more, 300 % above it" in text
+    assert "ahead of impedance (0.2000 N)" in _verdict(cmp({"hybrid": 0.1, "impedance": 0.2}))
+    assert "failed" in _verdict(cmp({"hybrid": float("inf"), "impedance": 0.2}))
+    assert _verdict(cmp({"hybrid": float("inf")})) == "every run failed"
+    assert _verdict(cmp({"impedance": 0.2})) == "impedance wins with 0.2000 N"

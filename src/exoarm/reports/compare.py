@@ -159,7 +159,7 @@ def tune_all(models: dict[str, Model], objective: Objective, budget: int, seed: 
 
 
 def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
-            scenario: str | None = None, tune: bool = False, objective: str = "rms_eF4",
+            scenario: str | None = None, tune: bool = False, objective: str | None = None,
             budget: int = 550, seed: int = 0, workers: int | None = None,
             methods: Sequence[str] = METHODS, progress: Progress = QUIET, where: str = ""
             ) -> tuple[dict[str, Any], dict[str, SimulationResult]]:
@@ -174,8 +174,9 @@ def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
         ``"step"``, ``"minimum-jerk"`` or ``"sinusoid"`` (see :func:`with_scenario`).
     tune : bool
         Tune every controller's declared parameters (BCMO, CMA-ES beside it).
-    objective : str
-        What tuning minimises and the table ranks by (``--objective`` of ``optimize``).
+    objective : str, optional
+        What tuning minimises and the table ranks by (``--objective`` of ``optimize``);
+        default the RMS force error at the last cuff (``rms_eF4`` on the paper's arm).
     budget : int
         Evaluations per tuning run (BCMO: NP 50, ``budget / 50 - 1`` generations).
     seed : int
@@ -198,7 +199,7 @@ def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
                          f"generation), got {budget}")
     if tune:
         require_rows(2 * len(controllers) * budget, f"--budget {budget}")
-    goal = parse_objective(objective, len(model.cuffs))
+    goal = parse_objective(objective or f"rms_eF{max(1, len(model.cuffs))}", len(model.cuffs))
     base = with_scenario(model, scenario)
     models = {c: with_controller(base, c) for c in controllers}
     t0 = time.perf_counter()
@@ -255,7 +256,9 @@ def table(comparison: dict[str, Any]) -> list[str]:
     for c in cmp["ranking"]:
         e = cmp["controllers"][c]
         m = e["metrics"]
-        gains = ", ".join(f"{k} {v:.4g}" for k, v in e["gains"].items())
+        gains = ", ".join(f"{k} " + (f"{v:.4g}" if not isinstance(v, list | tuple) else
+                                     "[" + ", ".join(f"{x:.4g}" for x in v) + "]")
+                          for k, v in e["gains"].items())
         if e["status"] != 0:
             lines.append(f"| {c} | {gains} | failed: {e['message']} |" + " |" * (8 + bool(cma)))
             continue

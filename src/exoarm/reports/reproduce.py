@@ -286,15 +286,27 @@ def _verdict(cmp: dict[str, Any]) -> str:
     """Which controller wins one comparison, by how much, and where the hybrid law is."""
     ranking = cmp["ranking"]
     value = {c: cmp["controllers"][c]["objective"] for c in ranking}
+
+    def said(c: str) -> str:
+        return f"{value[c]:.4f} N" if np.isfinite(value[c]) else "a failed run"
+
     best = ranking[0]
+    if not np.isfinite(value[best]):
+        return "every run failed"
     if best == "hybrid":
+        if len(ranking) < 2:
+            return f"the hybrid law alone reaches {said(best)}"
         second = ranking[1]
-        return (f"the hybrid law wins with {value[best]:.4f} N, "
-                f"{value[second] - value[best]:.4f} N below {second} ({value[second]:.4f} N)")
+        return f"the hybrid law wins with {said(best)}, ahead of {second} ({said(second)})"
+    if "hybrid" not in value:
+        return f"{best} wins with {said(best)}"
+    place = f"{ranking.index('hybrid') + 1} of {len(ranking)}"
+    if not np.isfinite(value["hybrid"]):
+        return f"{best} wins with {said(best)}; the hybrid law's run failed ({place})"
     gap = value["hybrid"] - value[best]
-    return (f"{best} wins with {value[best]:.4f} N; the hybrid law is "
-            f"{ranking.index('hybrid') + 1} of {len(ranking)} at {value['hybrid']:.4f} N, "
-            f"{gap:.4f} N ({100 * gap / value['hybrid']:.0f} %) worse")
+    share = f", {100 * gap / value[best]:.0f} % above it" if value[best] > 0 else ""
+    return (f"{best} wins with {said(best)}; the hybrid law is {place} at "
+            f"{said('hybrid')}, {gap:.4f} N more{share}")
 
 
 def _controllers_finding(controllers: dict[str, Any] | None) -> str:
