@@ -1,4 +1,4 @@
-"""Command line: ``exoarm simulate``, ``optimize``, ``compare`` and ``reproduce``.
+"""Command line: ``exoarm simulate``, ``optimize``, ``compare``, ``robustness``, ``reproduce``.
 
 Errors a user can cause print one line, ``exoarm: error: ...``, and exit with status 2;
 no traceback.
@@ -144,6 +144,33 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_robustness(args: argparse.Namespace) -> int:
+    from exoarm.model.load import load_model
+    from exoarm.progress import Progress
+    from exoarm.reports.robustness import robustness, table, violin_figure
+    from exoarm.runfolder import run_folder, write_json
+
+    model = load_model(args.model, _overrides(args.set))
+    names = ([c.strip() for c in args.controllers.split(",") if c.strip()]
+             if args.controllers else None)
+    result = robustness(model, names, samples=args.samples, seed=args.seed,
+                        workers=args.workers,
+                        progress=Progress(enabled=False if args.quiet else None))
+    out = Path(args.out) if args.out else Path("runs") / f"robustness-{model.name}"
+    with run_folder(out) as tmp:
+        write_json(tmp / "robustness.json", result)
+        (tmp / "robustness.md").write_text(
+            f"# Robustness of {model.name}: {args.samples} samples, seed {args.seed}\n\n"
+            + "\n".join(table(result)) + "\n", encoding="utf-8")
+        violin_figure(result, tmp / "robustness.png")
+    if args.json:
+        print(json.dumps(json.loads((out / "robustness.json").read_text()), indent=2))
+    else:
+        print("\n".join(table(result)))
+        print(f"wrote {out}/")
+    return 0
+
+
 def cmd_reproduce(args: argparse.Namespace) -> int:
     from exoarm.progress import Progress
     from exoarm.reports.reproduce import reproduce
@@ -166,6 +193,9 @@ EXAMPLES = {
                  "controller.H2=1:500 --objective rms_eF4 --seed 0 --store runs/tune.sqlite"),
     "compare": ("examples:\n  exoarm compare                   # six controllers, shipped gains"
                 "\n  exoarm compare --tune --scenario minimum-jerk --budget 550 --seed 0"),
+    "robustness": ("example:\n  exoarm robustness paper2023 --samples 256 --seed 0 "
+                   "--controllers hybrid,pd-gravity \\\n    --set 'uncertainty=[{path="
+                   "\"cuffs.4.K\", distribution=\"uniform\", spread=0.2, relative=true}]'"),
     "reproduce": ("examples:\n  exoarm reproduce                 # the report in "
                   "runs/reproduce/, short study\n  exoarm reproduce --study full    "
                   "# the complete optimization study"),
@@ -244,6 +274,21 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--json", action="store_true", help="print the comparison as JSON")
     cmp.add_argument("--quiet", action="store_true", help="no progress lines")
     cmp.set_defaults(func=cmd_compare)
+
+    rob = command("robustness", "the spread of the metrics under the model's uncertain fields")
+    rob.add_argument("model", nargs="?", default="paper2023",
+                     help="shipped model name or TOML path (default paper2023)")
+    rob.add_argument("--samples", type=int, default=256, help="sample set size (default 256)")
+    rob.add_argument("--seed", type=int, default=0, help="seed of the sample set")
+    rob.add_argument("--controllers", default=None, metavar="A,B,...",
+                     help="controller types, each on the same samples (default the model's)")
+    rob.add_argument("--workers", type=int, default=None, help="threads (default all cores)")
+    rob.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                     help="model overrides, as for simulate (uncertainty=[{...}] too)")
+    rob.add_argument("--out", help="run folder (default runs/robustness-MODEL)")
+    rob.add_argument("--json", action="store_true", help="print the result as JSON")
+    rob.add_argument("--quiet", action="store_true", help="no progress lines")
+    rob.set_defaults(func=cmd_robustness)
 
     rep = command("reproduce", "reproduce the paper under each reading")
     rep.add_argument("--out", default="runs/reproduce", help="run folder")

@@ -307,6 +307,8 @@ class Model:
     arm, variant, motors, cuffs, human, controller, desired_force, force_sensor,
     disturbance, scenario, solver
         The sections of the model file; ``variant`` is the arm dynamics type.
+    uncertainty : tuple of Uncertainty
+        The ``[[uncertainty]]`` entries (:mod:`exoarm.model.uncertainty`).
     """
 
     name: str
@@ -324,6 +326,7 @@ class Model:
     disturbance: Disturbance
     scenario: Scenario
     solver: Solver
+    uncertainty: tuple[Any, ...] = ()
 
     @property
     def n_joints(self) -> int:
@@ -356,6 +359,8 @@ class Model:
 
         sc = self.scenario
         so = self.solver
+        extra = {"uncertainty": [_entry(u) for u in self.uncertainty]} if self.uncertainty \
+            else {}
         return {
             "model": {"name": self.name, "description": self.description,
                       "source": self.reference, "components": list(self.plugins)},
@@ -383,7 +388,18 @@ class Model:
             "solver": {"method": so.method, "step_control": so.step_control, "rtol": so.rtol,
                        "atol": so.atol, "dt": so.dt, "substeps": so.substeps,
                        "max_steps": so.max_steps, "refine": so.refine},
+            **extra,
         }
+
+
+def _entry(u: Any) -> dict[str, Any]:
+    from exoarm.model.uncertainty import DISTRIBUTIONS
+
+    out = {"path": u.path, "distribution": u.distribution,
+           DISTRIBUTIONS[u.distribution]: u.width, "relative": u.relative}
+    if u.bounds is not None:
+        out["bounds"] = list(u.bounds)
+    return out
 
 
 def _plain(v: Value) -> Any:

@@ -51,7 +51,7 @@ FIXED_KEYS = {
     "solver": {"method", "step_control", "rtol", "atol", "dt", "substeps", "max_steps",
                "refine"},
 }
-ARRAYS = {"masses", "cuffs"}
+ARRAYS = {"masses", "cuffs", "uncertainty"}
 DH_KEYS = {"a", "alpha", "d", "offset", "fixed"}
 MASS_KEYS = {"link", "mass", "position"}
 CUFF_KEYS = {"link", "position", "axis", "joint"}
@@ -352,7 +352,40 @@ def build_model(raw: Mapping[str, Any], *, origin: str = "model") -> Model:
         problem = spec.check(model) if spec.check is not None else None
         if problem is not None:
             raise ck.fail(*problem)
+    if raw.get("uncertainty"):
+        from dataclasses import replace
+
+        model = replace(model, uncertainty=_uncertainty(raw, model, origin))
     return model
+
+
+def _uncertainty(raw: Mapping[str, Any], model: Model, origin: str) -> tuple[Any, ...]:
+    """The ``[[uncertainty]]`` entries, each path checked against the model itself."""
+    from exoarm.model.load import apply_overrides
+    from exoarm.model.uncertainty import parse_uncertainty
+
+    certain = {k: v for k, v in raw.items() if k != "uncertainty"}
+    mapping = model.to_mapping()
+
+    def lookup(path: str) -> Any:
+        node: Any = mapping
+        for part in path.split("."):
+            node = node[int(part) - 1] if isinstance(node, list) else node[part]
+        return node
+
+    def accepts(path: str, value: float) -> str | None:
+        try:
+            build_model(apply_overrides(certain, {path: value}), origin=origin)
+        except ModelError as exc:
+            return str(exc).split(": ", 1)[-1]
+        return None
+
+    out = parse_uncertainty(raw["uncertainty"], origin, lookup, accepts)
+    paths = [u.path for u in out]
+    for k, p in enumerate(paths, 1):
+        if p in paths[:k - 1]:
+            raise ModelError(f"{origin}: uncertainty.{k}.path: {p!r} is uncertain twice")
+    return out
 
 
 def _axis(ck: Checker, axis: Any, path: str) -> tuple[float, float, float]:

@@ -1,0 +1,72 @@
+"""``exoarm robustness``: every sample is the model with that sample's values (bit for
+bit a single run), the statistics are those of the runs, and bad input is one line."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+
+import exoarm
+from exoarm.model.schema import build_model
+from exoarm.model.uncertainty import sample
+from exoarm.reports.robustness import robustness
+
+ENTRIES = [{"path": "cuffs.4.K", "distribution": "uniform", "spread": 0.2, "relative": True},
+           {"path": "masses.3.mass", "distribution": "normal", "std": 0.2, "relative": True,
+            "bounds": [0.1, 1.0]}]
+
+
+def _model(paper, entries=ENTRIES):
+    raw = paper.with_overrides({"scenario.T": 1.0}).to_mapping()
+    raw["uncertainty"] = entries
+    return build_model(raw, origin="test")
+
+
+def test_each_sample_is_a_single_run_and_the_statistics_are_its(paper):
+    model = _model(paper)
+    result = robustness(model, ["hybrid", "impedance"], samples=9, seed=4)
+    rows = sample(model.uncertainty, 9, 4)
+    for c in ("hybrid", "impedance"):
+        e = result["controllers"][c]
+        assert e["failed"] == 0 and len(e["values"]["rms_eF4"]) == 9
+        for i in (0, 8):
+            single = exoarm.simulate(model.with_overrides({"controller.type": c, **rows[i]}))
+            assert e["values"]["rms_eF4"][i] == single.metrics.rms_eF[3]
+            assert e["values"]["energy_all"][i] == single.metrics.energy_all
+        v = np.array(e["values"]["rms_eF4"])
+        assert e["stats"]["rms_eF4"]["median"] == np.median(v)
+        assert e["stats"]["rms_eF4"]["worst"] == v.max() and np.ptp(v) > 0
+
+
+def test_no_spread_gives_the_nominal_run(paper):
+    model = _model(paper, [{"path": "cuffs.4.K", "distribution": "normal", "std": 0.0}])
+    result = robustness(model, samples=5, seed=0)
+    nominal = exoarm.simulate(model).metrics.rms_eF[3]
+    s = result["controllers"]["hybrid"]["stats"]["rms_eF4"]
+    assert s["median"] == s["q05"] == s["q95"] == s["worst"] == nominal
+
+
+def test_command_line_and_its_bad_input(tmp_path):
+    def cli(*args):
+        return subprocess.run([sys.executable, "-m", "exoarm.cli", "robustness", *args],
+                              cwd=tmp_path, capture_output=True, text=True, timeout=600)
+
+    out = tmp_path / "rob"
+    p = cli("--samples", "4", "--set", "scenario.T=0.5", "--set",
+            'uncertainty=[{path="cuffs.1.B", distribution="uniform", spread=10.0}]',
+            "--out", str(out), "--json", "--quiet")
+    assert p.returncode == 0, p.stderr
+    assert json.loads(p.stdout) == json.loads((out / "robustness.json").read_text())
+    assert (out / "robustness.png").stat().st_size > 10_000
+    for args, field in [((), "no [[uncertainty]]"),
+                        (("--set", 'uncertainty=[{path="masses.1.mass", '
+                                   'distribution="normal", std=0.1}]'), "uncertainty.1"),
+                        (("--samples", "0", "--set", 'uncertainty=[{path="cuffs.1.B", '
+                          'distribution="uniform", spread=1.0}]'), "--samples")]:
+        p = cli(*args, "--out", str(out))
+        lines = p.stderr.strip().splitlines()
+        assert p.returncode == 2 and len(lines) == 1 and field in lines[0], p.stderr
+        assert (out / "robustness.json").exists()  # the earlier run is kept
