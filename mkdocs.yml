@@ -12,6 +12,7 @@ nav:
   - Notes on the paper: paper-notes.md
   - Architecture: architecture.md
   - Performance: performance.md
+  - Batches on a cluster: cluster.md
   - Changelog: changelog.md
 validation:
   links:

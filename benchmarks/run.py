@@ -18,6 +18,8 @@ Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for bot
     the box (``python -m exoarm.reports.tolerance``);
 (e) ``exoarm compare --tune`` at rtol = atol = 1e-8: the six controllers of the library,
     each tuned by BCMO and by CMA-ES with 550 evaluations of RMS(e_F4), then simulated;
+(f) a robustness study of 4,096 runs of the paper's case (K, B and the masses uniform
+    within +-20 %): here, and on a two-worker Dask LocalCluster on the same machine;
 
 and prints each time with the ratio (c)/(a). Compilation is measured apart, in fresh
 processes: one ``exoarm.simulate`` with an empty kernel cache (compiles what a single
@@ -67,6 +69,37 @@ def _median(f, repeat: int) -> tuple[float, float]:
         f()
         times.append(time.perf_counter() - t0)
     return statistics.median(times), min(times)
+
+
+def _cluster_overhead(model) -> tuple[float, float | None]:
+    """(local s, LocalCluster s) of a 4,096-run robustness study; None without Dask."""
+    from exoarm.model.schema import build_model
+    from exoarm.reports.robustness import robustness
+
+    raw = model.to_mapping()
+    raw["uncertainty"] = (
+        [{"path": f"cuffs.{c}.{k}", "distribution": "uniform", "spread": 0.2,
+          "relative": True} for c in range(1, 5) for k in ("K", "B")]
+        + [{"path": f"masses.{b}.mass", "distribution": "uniform", "spread": 0.2,
+            "relative": True} for b in range(1, 4)])
+    uncertain = build_model(raw, origin="bench")
+    robustness(uncertain, samples=64, seed=1)  # kernels loaded
+    t0 = time.perf_counter()
+    robustness(uncertain, samples=4096, seed=0)
+    local = time.perf_counter() - t0
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:
+        return local, None
+    cores = os.cpu_count() or 2
+    with LocalCluster(n_workers=2, threads_per_worker=max(1, cores // 2), processes=True,
+                      dashboard_address=None, silence_logs=40) as cluster, \
+            Client(cluster) as client:
+        robustness(uncertain, samples=256, seed=1, client=client)  # workers load kernels
+        t0 = time.perf_counter()
+        robustness(uncertain, samples=4096, seed=0, client=client)
+        remote = time.perf_counter() - t0
+    return local, remote
 
 
 def main() -> None:
@@ -127,6 +160,8 @@ def main() -> None:
     cmp, _ = compare(converged, LIBRARY, tune=True, budget=550, seed=0)
     e_time = time.perf_counter() - t0
 
+    f_local, f_cluster = _cluster_overhead(model)
+
     cores = os.cpu_count()
     print(f"exoarm benchmark, {cores} cores, Python {sys.version.split()[0]}")
     print("paper case, T = 20 s, rtol = atol = 1e-6, 1 kHz grid")
@@ -159,6 +194,10 @@ def main() -> None:
           f"550 evaluations at rtol = atol = 1e-8, then simulated: {e_time:8.2f} s  "
           f"[target <= 30]; winner {cmp['ranking'][0]} "
           f"({cmp['controllers'][cmp['ranking'][0]]['objective']:.4f} N)")
+    if f_cluster is not None:
+        print(f"(f) robustness study, 4,096 runs of the paper's case (K, B, masses +-20 %): "
+              f"local {f_local:.2f} s, two-worker LocalCluster {f_cluster:.2f} s; Dask's "
+              f"overhead {100 * (f_cluster / f_local - 1):.0f} %  [target <= 15 %]")
     print(f"ratio (c)/(a) = {c_med / a_med:.0f}   [target >= 200]")
     d8 = d_fine[1e-8][0]
     print(f"targets: (c)/(a) >= 200 -> {'met' if c_med / a_med >= 200 else 'missed'}; "

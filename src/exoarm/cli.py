@@ -153,9 +153,16 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     model = load_model(args.model, _overrides(args.set))
     names = ([c.strip() for c in args.controllers.split(",") if c.strip()]
              if args.controllers else None)
-    result = robustness(model, names, samples=args.samples, seed=args.seed,
-                        workers=args.workers,
-                        progress=Progress(enabled=False if args.quiet else None))
+    from exoarm.simulation.cluster import connect
+
+    client = connect(args.scheduler)
+    try:
+        result = robustness(model, names, samples=args.samples, seed=args.seed,
+                            workers=args.workers, client=client,
+                            progress=Progress(enabled=False if args.quiet else None))
+    finally:
+        if client is not None:
+            client.close()
     out = Path(args.out) if args.out else Path("runs") / f"robustness-{model.name}"
     with run_folder(out) as tmp:
         write_json(tmp / "robustness.json", result)
@@ -283,6 +290,9 @@ def build_parser() -> argparse.ArgumentParser:
     rob.add_argument("--controllers", default=None, metavar="A,B,...",
                      help="controller types, each on the same samples (default the model's)")
     rob.add_argument("--workers", type=int, default=None, help="threads (default all cores)")
+    rob.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                     help="run on a Dask cluster (tcp://host:8786; default $EXOARM_SCHEDULER, "
+                          "else this machine)")
     rob.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                      help="model overrides, as for simulate (uncertainty=[{...}] too)")
     rob.add_argument("--out", help="run folder (default runs/robustness-MODEL)")

@@ -65,7 +65,10 @@ def test_command_line_and_its_bad_input(tmp_path):
                         (("--set", 'uncertainty=[{path="masses.1.mass", '
                                    'distribution="normal", std=0.1}]'), "uncertainty.1"),
                         (("--samples", "0", "--set", 'uncertainty=[{path="cuffs.1.B", '
-                          'distribution="uniform", spread=1.0}]'), "--samples")]:
+                          'distribution="uniform", spread=1.0}]'), "--samples"),
+                        (("--scheduler", "tcp://127.0.0.1:9", "--set",
+                          'uncertainty=[{path="cuffs.1.B", distribution="uniform", '
+                          'spread=1.0}]'), "--scheduler tcp://127.0.0.1:9")]:
         p = cli(*args, "--out", str(out))
         lines = p.stderr.strip().splitlines()
         assert p.returncode == 2 and len(lines) == 1 and field in lines[0], p.stderr

@@ -37,7 +37,7 @@ def metric_names(model: Model) -> tuple[str, ...]:
 
 def robustness(model: Model, controllers: Sequence[str] | None = None, *, samples: int = 256,
                seed: int = 0, gains: Mapping[str, Mapping[str, float]] | None = None,
-               workers: int | None = None, progress: Progress = QUIET
+               workers: int | None = None, client: Any = None, progress: Progress = QUIET
                ) -> dict[str, Any]:
     """Every controller on one seeded sample set of the model's uncertain fields.
 
@@ -53,6 +53,8 @@ def robustness(model: Model, controllers: Sequence[str] | None = None, *, sample
         Seed of the sample set.
     gains : mapping, optional
         Per controller type, parameter -> value (default: the model's or the type's).
+    client : dask.distributed.Client, optional
+        Run the samples on that cluster (the same numbers as locally).
 
     Returns
     -------
@@ -78,7 +80,8 @@ def robustness(model: Model, controllers: Sequence[str] | None = None, *, sample
         if gains and c in gains:
             m = m.with_overrides({f"controller.{p}": v for p, v in gains[c].items()})
         with progress.phase(f"robustness {k}/{len(names)} ({c})", samples) as phase:
-            b = simulate_batch(m, rows, workers=workers, progress=phase.update)
+            b = simulate_batch(m, rows, workers=workers, client=client,
+                               progress=phase.update)
         values = {name: [metric_value(b.metrics[i].to_dict(), name) if b.status[i] == 0
                          else math.nan for i in range(samples)]
                   for name in metric_names(model)}

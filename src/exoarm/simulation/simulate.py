@@ -149,7 +149,7 @@ def _plain(v: Any) -> Any:
 def simulate_batch(model: Model,
                    overrides: Sequence[Mapping[str, Any]] | Mapping[str, Sequence[Any]], *,
                    workers: int | None = None, lanes: bool = True,
-                   metrics: str = "all",
+                   metrics: str = "all", client: Any = None,
                    progress: Callable[[int], None] | None = None) -> BatchResult:
     """Simulate many variants of a model in parallel over the CPU cores.
 
@@ -175,6 +175,9 @@ def simulate_batch(model: Model,
         ``"all"`` (default): every metric of :class:`~exoarm.metrics.Metrics`;
         ``"forces"``: only the force and angle errors (what the paper's objective
         needs), which spares the joint outputs at every sample.
+    client : dask.distributed.Client, optional
+        Run the batch on that Dask cluster, in chunks of at least 64 runs per task
+        (:mod:`exoarm.simulation.cluster`); the numbers are the local run's, bit for bit.
     progress : callable, optional
         Called with the number of runs finished so far, about 4 times a second while
         the batch runs (from another thread) and once at the end.
@@ -188,6 +191,10 @@ def simulate_batch(model: Model,
     if not rows:
         raise ValueError("simulate_batch: no runs given")
     flag = _metrics_flag(metrics)
+    if client is not None:
+        from exoarm.simulation.cluster import run_batch
+
+        return run_batch(client, model, rows, metrics, progress)
     P = pack_batch(model, rows)
     P[:, L.ALL_METRICS] = flag
     shapes = {(int(r[L.N_JOINTS]), int(r[L.N_CUFFS])) for r in P}

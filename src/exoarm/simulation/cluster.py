@@ -1,0 +1,94 @@
+"""Batches on a Dask distributed cluster: the same runs, in chunks, on other machines.
+
+:func:`exoarm.simulate_batch` with ``client=`` (a ``dask.distributed.Client``) splits
+its rows into chunks of at least :data:`CHUNK` runs, and each Dask task runs
+:func:`exoarm.simulate_batch` on its chunk on a worker: the same packed rows through
+the same compiled loop, so every number is bit for bit the local run's. A worker that
+dies takes its chunks with it and the scheduler runs them again elsewhere, so a study
+still finishes with the same results. Dask is optional: ``pip install
+"exoarm[cluster]"``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from exoarm.errors import ExoarmError
+
+CHUNK = 64          # runs per task, at least
+ENV = "EXOARM_SCHEDULER"
+CONNECT_TIMEOUT = "10s"
+
+
+def connect(address: str | None = None) -> Any:
+    """A ``dask.distributed.Client`` for ``address`` (default ``$EXOARM_SCHEDULER``), or
+    None when neither is set; one-line errors for a missing Dask or no scheduler."""
+    address = address or os.environ.get(ENV) or None
+    if address is None:
+        return None
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise ExoarmError(f"--scheduler {address}: Dask is not installed "
+                          "(pip install \"exoarm[cluster]\")") from None
+    try:
+        return Client(address, timeout=CONNECT_TIMEOUT)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ExoarmError(f"--scheduler {address}: no Dask scheduler answers there "
+                          f"({type(exc).__name__}, {CONNECT_TIMEOUT} timeout)") from None
+
+
+def _chunk(model: Any, rows: list[dict[str, Any]], metrics: str) -> Any:
+    """One task: the rows through :func:`simulate_batch` on this worker's threads."""
+    from exoarm.model.load import load_plugins
+    from exoarm.simulation.simulate import simulate_batch
+
+    load_plugins(list(model.plugins), model.name)  # a user's components, on this worker
+    threads = None
+    try:
+        from dask.distributed import get_worker
+
+        threads = get_worker().state.nthreads
+    except (ImportError, ValueError, AttributeError):
+        pass
+    return simulate_batch(model, rows, workers=threads, metrics=metrics)
+
+
+def run_batch(client: Any, model: Any, rows: Sequence[dict[str, Any]], metrics: str,
+              progress: Callable[[int], None] | None = None) -> Any:
+    """:func:`simulate_batch` of ``rows`` on the cluster; a BatchResult in row order."""
+    from dask.distributed import as_completed
+
+    from exoarm.simulation.result import BatchResult
+
+    workers = max(1, len(client.scheduler_info().get("workers", {})))
+    size = max(CHUNK, math.ceil(len(rows) / (2 * workers)))
+    chunks = [list(rows[i:i + size]) for i in range(0, len(rows), size)]
+    # the model goes with each task (a few kB): nothing a dying worker could take along
+    futures = [client.submit(_chunk, model, c, metrics, pure=False) for c in chunks]
+    index = {f.key: k for k, f in enumerate(futures)}
+    parts: list[Any] = [None] * len(chunks)
+    done = 0
+    for fut in as_completed(futures):
+        parts[index[fut.key]] = fut.result()
+        done += len(chunks[index[fut.key]])
+        if progress is not None:
+            progress(done)
+    return BatchResult(
+        overrides=[r for p in parts for r in p.overrides],
+        rms_eF=np.vstack([p.rms_eF for p in parts]),
+        rms_eF_all=np.concatenate([p.rms_eF_all for p in parts]),
+        rms_theta_error=np.vstack([p.rms_theta_error for p in parts]),
+        final_error=np.vstack([p.final_error for p in parts]),
+        peak_error=np.vstack([p.peak_error for p in parts]),
+        status=np.concatenate([p.status for p in parts]),
+        messages=[m for p in parts for m in p.messages],
+        nfev=np.concatenate([p.nfev for p in parts]),
+        wall_time=float(sum(p.wall_time for p in parts)),
+        metrics=[m for p in parts for m in p.metrics],
+        lanes=all(p.lanes for p in parts))

@@ -1,0 +1,78 @@
+"""Batches on a real Dask cluster (a LocalCluster of two worker processes started here):
+the same numbers as the local run, bit for bit, also when a worker dies mid-study."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import exoarm
+from exoarm.model.schema import build_model
+from exoarm.reports.robustness import robustness
+
+distributed = pytest.importorskip("dask.distributed")
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       dashboard_address=None, silence_logs=40)
+    with distributed.Client(cluster) as c:
+        yield c
+    cluster.close()
+
+
+def _uncertain(paper, T=0.5):
+    raw = paper.with_overrides({"scenario.T": T}).to_mapping()
+    raw["uncertainty"] = [
+        {"path": "cuffs.4.K", "distribution": "uniform", "spread": 0.2, "relative": True},
+        {"path": "masses.3.mass", "distribution": "normal", "std": 0.2, "relative": True,
+         "bounds": [0.1, 1.0]}]
+    return build_model(raw, origin="test")
+
+
+def test_a_robustness_study_on_the_cluster_is_the_local_one(paper, client):
+    model = _uncertain(paper)
+    here = robustness(model, ["hybrid", "admittance"], samples=130, seed=2)
+    there = robustness(model, ["hybrid", "admittance"], samples=130, seed=2, client=client)
+    assert there == here
+
+
+def test_a_grid_on_the_cluster_is_the_local_one(paper, client):
+    model = paper.with_overrides({"scenario.T": 0.5})
+    g = np.linspace(1.0, 500.0, 12)
+    rows = {"controller.H1": np.repeat(g, 12), "controller.H2": np.tile(g, 12)}
+    seen = []
+    here = exoarm.simulate_batch(model, rows)
+    there = exoarm.simulate_batch(model, rows, client=client, progress=seen.append)
+    assert there.metrics == here.metrics and there.overrides == here.overrides
+    np.testing.assert_array_equal(there.nfev, here.nfev)
+    assert seen[-1] == 144 and len(seen) >= 2  # 144 runs in chunks of 72 or fewer
+
+
+def test_a_worker_killed_mid_study_leaves_the_same_results(paper, client):
+    model = paper.with_overrides({"scenario.T": 1.0})
+    rows = [{"controller.H1": float(h)} for h in np.linspace(1.0, 500.0, 256)]
+    here = exoarm.simulate_batch(model, rows)
+    result = {}
+
+    def study():
+        result["b"] = exoarm.simulate_batch(model, rows, client=client)
+
+    runner = threading.Thread(target=study)
+    runner.start()
+    deadline = time.monotonic() + 60
+    while not client.processing() or not any(client.processing().values()):
+        assert time.monotonic() < deadline
+        time.sleep(0.05)
+    victim = next(addr for addr, tasks in client.processing().items() if tasks)
+    try:
+        client.run(lambda: __import__("os")._exit(1), workers=[victim])  # dies mid-task
+    except (OSError, distributed.comm.core.CommClosedError):
+        pass  # the worker did not answer: it is gone
+    runner.join(timeout=300)
+    assert not runner.is_alive()
+    assert result["b"].metrics == here.metrics
