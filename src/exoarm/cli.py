@@ -63,6 +63,16 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     model = load_model(args.model, _overrides(args.set))
     variables = parse_variables(args.vars, model)
     objective = parse_objective(args.objective, len(model.cuffs))
+    if objective.robust:
+        from dataclasses import replace
+
+        if args.samples < 1:
+            raise ModelError(f"--samples: at least 1, got {args.samples}")
+        if not model.uncertainty:
+            raise ModelError(f"--objective {objective.text}: the model has no "
+                             "[[uncertainty]] entries to take statistics over")
+        objective = replace(objective, samples=args.samples, seed=args.sample_seed)
+        require_rows(args.np * args.samples, "--np x --samples")
     for v in variables:  # every variable must be a numeric field the model accepts
         for value in (v.low, v.high):
             model.with_overrides({v.path: value})
@@ -77,7 +87,8 @@ def cmd_optimize(args: argparse.Namespace) -> int:
         raise ModelError(f"--landscape: must be >= 0, got {args.landscape}")
     require_rows(args.np * (args.generations + 1), "--np x (--generations + 1)")
     if len(variables) == 2:
-        require_rows(args.landscape ** 2, f"--landscape {args.landscape}")
+        require_rows(args.landscape ** 2 * (args.samples if objective.robust else 1),
+                     f"--landscape {args.landscape}")
     phases = Progress(enabled=False if args.quiet else None)
     result = tune(model, variables, objective, np_=args.np, generations=args.generations,
                   seed=args.seed, store=args.store, workers=args.workers,
@@ -242,9 +253,14 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--np", type=int, default=50, help="population size NP (default 50)")
     opt.add_argument("--generations", type=int, default=10, help="MaxGen (default 10)")
     opt.add_argument("--objective", default="rms_eF4",
-                     help="rms_eF<k>, rms_eF_all, theta_error, final_error or a weighted sum "
-                          "like 0.5*rms_eF4+2*theta_error (default rms_eF4)")
+                     help="rms_eF<k>, rms_eF_all, theta_error, final_error, ..., a weighted "
+                          "sum like 0.5*rms_eF4+2*theta_error, or a robust one like "
+                          "p95(rms_eF4) (default rms_eF4)")
     opt.add_argument("--seed", type=int, default=0)
+    opt.add_argument("--samples", type=int, default=64,
+                     help="for a robust objective such as p95(rms_eF4): the size of its "
+                          "seeded sample set of the [[uncertainty]] fields (default 64)")
+    opt.add_argument("--sample-seed", type=int, default=0, help="seed of that sample set")
     opt.add_argument("--store", metavar="RUN.sqlite",
                      help="SQLite file of evaluations; rerunning the command resumes")
     opt.add_argument("--workers", type=int, default=None,

@@ -111,6 +111,18 @@ class Evaluator:
 
     def __init__(self, model: Model, variables: Sequence[Variable], objective: Objective,
                  workers: int | None = None) -> None:
+        from dataclasses import replace
+
+        from exoarm.errors import ModelError
+        from exoarm.model.uncertainty import sample
+
+        self.samples: list[dict[str, float]] = []
+        if objective.robust:  # one sample set for every candidate: common random numbers
+            if not model.uncertainty:
+                raise ModelError(f"--objective {objective.text}: the model has no "
+                                 "[[uncertainty]] entries to take statistics over")
+            self.samples = sample(model.uncertainty, objective.samples, objective.seed)
+            model = replace(model, uncertainty=())
         self.model = model
         self.variables = tuple(variables)
         self.objective = objective
@@ -133,8 +145,23 @@ class Evaluator:
         """The model overrides of one point."""
         return {v.path: float(xi) for v, xi in zip(self.variables, x, strict=True)}
 
-    def _score(self, x: np.ndarray, res: Result) -> Evaluation:
-        metrics, status, message, wall = res
+    def _rows(self, x: Sequence[float]) -> list[dict[str, Any]]:
+        """The runs of one point: itself, or itself on each sample."""
+        own = self.overrides(x)
+        return [{**s, **own} for s in self.samples] if self.samples else [own]
+
+    def _score(self, x: np.ndarray, results: list[Result]) -> Evaluation:
+        if self.samples:
+            value, parts = self.objective.over_samples([r[0] for r in results])
+            failed = [r for r in results if r[1] != 0]
+            return Evaluation(x=tuple(float(v) for v in x), objective=value,
+                              metrics={**parts, "samples": len(results),
+                                       "failed": len(failed)},
+                              status=0 if np.isfinite(value) else (failed[0][1] if failed
+                                                                   else 1),
+                              message=failed[0][2] if failed else "",
+                              wall_time=float(sum(r[3] for r in results)))
+        metrics, status, message, wall = results[0]
         obj = self.objective.of_metrics(metrics, status) if metrics is not None else float("inf")
         return Evaluation(x=tuple(float(v) for v in x), objective=obj, metrics=metrics,
                           status=status, message=message, wall_time=wall)
@@ -149,16 +176,20 @@ class Evaluator:
         chunks = [list(range(i, min(i + size, len(points))))
                   for i in range(0, len(points), size)]
 
+        per = max(1, len(self.samples))
+
         def finish(chunk: list[int], results: list[Result]) -> None:
-            for i, res in zip(chunk, results, strict=True):
-                out[i] = self._score(points[i], res)
+            for k, i in enumerate(chunk):
+                out[i] = self._score(points[i], results[k * per:(k + 1) * per])
                 if on_result:
                     on_result(i, out[i])
 
+        def rows(chunk: list[int]) -> list[dict[str, Any]]:
+            return [r for i in chunk for r in self._rows(points[i])]
+
         if self.workers == 1:
             for chunk in chunks:
-                finish(chunk, _simulate(self.model, [self.overrides(points[i]) for i in chunk],
-                                        self.objective.metrics))
+                finish(chunk, _simulate(self.model, rows(chunk), self.objective.metrics))
             return out  # type: ignore[return-value]
         if self._pool is None:
             from exoarm.simulation.simulate import prepare_batches
@@ -167,8 +198,8 @@ class Evaluator:
             self._pool = cf.ProcessPoolExecutor(
                 max_workers=self.workers, mp_context=mp.get_context("spawn"),
                 initializer=_init_worker, initargs=(self.model,))
-        futures = {self._pool.submit(_worker_task, [self.overrides(points[i]) for i in chunk],
-                                     self.objective.metrics): chunk for chunk in chunks}
+        futures = {self._pool.submit(_worker_task, rows(chunk), self.objective.metrics): chunk
+                   for chunk in chunks}
         for fut in cf.as_completed(futures):
             finish(futures[fut], fut.result())
         return out  # type: ignore[return-value]

@@ -9,7 +9,10 @@ Objective names (cuffs and joints numbered from 1):
 - ``rms_F_H<k>``, ``rms_F_H_all``, ``peak_F_H_all``: the wearer's interaction force, N;
 - ``energy_all``: the motors' electrical energy, J; ``time_at_limit``: the largest
   fraction of time a motor spends at its voltage limit;
-- a weighted sum of these, written ``0.5*rms_eF4 + 2*theta_error``.
+- a weighted sum of these, written ``0.5*rms_eF4 + 2*theta_error``;
+- robust terms over the model's uncertain fields (``[[uncertainty]]``): ``p95(rms_eF4)``
+  (any ``pNN``), ``median(...)``, ``mean(...)``, ``worst(...)`` of a metric over one
+  fixed, seeded sample set, the same for every candidate (common random numbers).
 
 A run that failed (blow-up, step-size collapse) scores +inf.
 """
@@ -26,7 +29,8 @@ from exoarm.errors import ModelError
 from exoarm.model.components import KINDS, registered
 from exoarm.model.params import Model
 
-_TERM = re.compile(r"^\s*(?:([0-9.eE+-]+)\s*\*\s*)?([A-Za-z_][A-Za-z0-9_]*)\s*$")
+_TERM = re.compile(r"^\s*(?:([0-9.eE+-]+)\s*\*\s*)?(?:(median|mean|worst|p\d{1,2})\(\s*"
+                   r"([A-Za-z_][A-Za-z0-9_]*)\s*\)|([A-Za-z_][A-Za-z0-9_]*))\s*$")
 
 
 @dataclass(frozen=True)
@@ -35,6 +39,34 @@ class Objective:
 
     text: str
     terms: tuple[tuple[float, str], ...]
+    aggregates: tuple[str, ...] = ()   # per term, for a robust objective
+    samples: int = 64                  # size of the sample set of a robust objective
+    seed: int = 0                      # its seed
+
+    @property
+    def robust(self) -> bool:
+        """Whether the terms are statistics over a sample set of uncertain fields."""
+        return bool(self.aggregates)
+
+    def over_samples(self, metrics: list[dict[str, Any] | None]) -> tuple[float, dict]:
+        """A robust objective's value from the metrics of each sample (None: failed,
+        counted as +inf), and the value of each term."""
+        total, parts = 0.0, {}
+        for (w, name), agg in zip(self.terms, self.aggregates, strict=True):
+            v = np.array([metric_value(m, name) if m is not None else np.inf
+                          for m in metrics], dtype=float)
+            v = np.where(np.isnan(v), np.inf, v)
+            if agg == "median":
+                x = float(np.median(v))
+            elif agg == "mean":
+                x = float(np.mean(v))
+            elif agg == "worst":
+                x = float(np.max(v))
+            else:
+                x = float(np.quantile(v, int(agg[1:]) / 100, method="higher"))
+            parts[f"{agg}({name})"] = x
+            total += w * x
+        return (float(total) if np.isfinite(total) else float("inf")), parts
 
     @property
     def metrics(self) -> str:
@@ -77,14 +109,16 @@ _NAMES = ("rms_eF_all", "theta_error", "final_error", *_ALL_ONLY)
 
 def parse_objective(text: str, n_cuffs: int) -> Objective:
     """Parse ``--objective``; raises ModelError naming the bad term."""
-    terms = []
+    terms, aggregates = [], []
     for part in text.split("+"):
         m = _TERM.match(part)
         if not m:
             raise ModelError(f"--objective {text!r}: cannot read term {part.strip()!r} "
-                             "(use NAME or WEIGHT*NAME joined by +)")
+                             "(use NAME, WEIGHT*NAME or p95(NAME) joined by +)")
         weight = float(m.group(1)) if m.group(1) else 1.0
-        name = m.group(2)
+        name = m.group(3) or m.group(4)
+        if m.group(2):
+            aggregates.append(m.group(2))
         k = re.fullmatch(r"(?:rms_eF|rms_F_H)(\d+)", name)
         if k and not 1 <= int(k.group(1)) <= n_cuffs:
             raise ModelError(f"--objective {text!r}: {name}: the model has cuffs 1..{n_cuffs}")
@@ -92,7 +126,10 @@ def parse_objective(text: str, n_cuffs: int) -> Objective:
             raise ModelError(f"--objective {text!r}: unknown metric {name!r} (rms_eF<k>, "
                              f"rms_F_H<k>, {', '.join(_NAMES)})")
         terms.append((weight, name))
-    return Objective(text=text, terms=tuple(terms))
+    if aggregates and len(aggregates) != len(terms):
+        raise ModelError(f"--objective {text!r}: either every term is a statistic over the "
+                         "samples (p95(...), median(...)) or none is")
+    return Objective(text=text, terms=tuple(terms), aggregates=tuple(aggregates))
 
 
 @dataclass(frozen=True)

@@ -66,7 +66,9 @@ def run_config(model: Model, variables: Sequence[Variable], objective: Objective
     """Everything that determines a run's result (its store key)."""
     return {"optimizer": "bcmo", "model": model.to_mapping(),
             "variables": [[v.path, v.low, v.high] for v in variables],
-            "objective": objective.text, "np": np_, "generations": generations, "seed": seed}
+            "objective": objective.text, "np": np_, "generations": generations, "seed": seed,
+            **({"samples": objective.samples, "sample_seed": objective.seed}
+               if objective.robust else {})}
 
 
 def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, np_: int = 50,
