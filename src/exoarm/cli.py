@@ -169,7 +169,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     client = connect(args.scheduler)
     try:
         result = robustness(model, names, samples=args.samples, seed=args.seed,
-                            workers=args.workers, client=client,
+                            workers=args.workers, client=client, store=args.store,
                             progress=Progress(enabled=False if args.quiet else None))
     finally:
         if client is not None:
@@ -306,6 +306,8 @@ def build_parser() -> argparse.ArgumentParser:
     rob.add_argument("--controllers", default=None, metavar="A,B,...",
                      help="controller types, each on the same samples (default the model's)")
     rob.add_argument("--workers", type=int, default=None, help="threads (default all cores)")
+    rob.add_argument("--store", metavar="R.sqlite",
+                     help="SQLite file of each sample's metrics; a rerun resumes")
     rob.add_argument("--scheduler", default=None, metavar="ADDRESS",
                      help="run on a Dask cluster (tcp://host:8786; default $EXOARM_SCHEDULER, "
                           "else this machine)")

@@ -73,3 +73,25 @@ def test_command_line_and_its_bad_input(tmp_path):
         lines = p.stderr.strip().splitlines()
         assert p.returncode == 2 and len(lines) == 1 and field in lines[0], p.stderr
         assert (out / "robustness.json").exists()  # the earlier run is kept
+
+
+def test_a_store_resumes_and_a_larger_set_extends_it(paper, tmp_path, monkeypatch):
+    import exoarm.reports.robustness as R
+
+    model = _model(paper)
+    db = tmp_path / "r.sqlite"
+    first = robustness(model, samples=20, seed=3, store=db)
+    simulated = []
+    real = R.simulate_batch
+
+    def counting(m, rows, **kw):
+        simulated.append(len(rows))
+        return real(m, rows, **kw)
+
+    monkeypatch.setattr(R, "simulate_batch", counting)
+    again = robustness(model, samples=20, seed=3, store=db)
+    assert simulated == [] and again == first  # all 20 from the store
+    more = robustness(model, samples=30, seed=3, store=db)
+    assert simulated == [10]  # only the 10 new samples
+    monkeypatch.setattr(R, "simulate_batch", real)
+    assert more == robustness(model, samples=30, seed=3)  # as if run whole, no store

@@ -37,8 +37,8 @@ def metric_names(model: Model) -> tuple[str, ...]:
 
 def robustness(model: Model, controllers: Sequence[str] | None = None, *, samples: int = 256,
                seed: int = 0, gains: Mapping[str, Mapping[str, float]] | None = None,
-               workers: int | None = None, client: Any = None, progress: Progress = QUIET
-               ) -> dict[str, Any]:
+               workers: int | None = None, client: Any = None, store: Any = None,
+               progress: Progress = QUIET) -> dict[str, Any]:
     """Every controller on one seeded sample set of the model's uncertain fields.
 
     Parameters
@@ -55,6 +55,10 @@ def robustness(model: Model, controllers: Sequence[str] | None = None, *, sample
         Per controller type, parameter -> value (default: the model's or the type's).
     client : dask.distributed.Client, optional
         Run the samples on that cluster (the same numbers as locally).
+    store : path, optional
+        SQLite file: each sample's metrics are committed as its chunk of
+        :data:`STORE_CHUNK` finishes, and a rerun (or a larger ``samples`` with the same
+        seed: a larger set extends a smaller one) simulates only what is missing.
 
     Returns
     -------
@@ -79,13 +83,9 @@ def robustness(model: Model, controllers: Sequence[str] | None = None, *, sample
         m = with_controller(certain, c)
         if gains and c in gains:
             m = m.with_overrides({f"controller.{p}": v for p, v in gains[c].items()})
-        with progress.phase(f"robustness {k}/{len(names)} ({c})", samples) as phase:
-            b = simulate_batch(m, rows, workers=workers, client=client,
-                               progress=phase.update)
-        values = {name: [metric_value(b.metrics[i].to_dict(), name) if b.status[i] == 0
-                         else math.nan for i in range(samples)]
-                  for name in metric_names(model)}
-        failed = int(np.sum(b.status != 0))
+        values, status = _run(m, rows, metric_names(model), workers, client, store, seed,
+                              progress, f"robustness {k}/{len(names)} ({c})")
+        failed = int(np.sum(np.array(status) != 0))
         out["controllers"][c] = {
             "gains": dict(m.controller.params), "failed": failed,
             "failure_rate": failed / samples,
@@ -93,6 +93,59 @@ def robustness(model: Model, controllers: Sequence[str] | None = None, *, sample
             "values": values,
         }
     return out
+
+
+STORE_CHUNK = 256  # samples per committed chunk with a store
+
+
+def _run(model: Model, rows: list[dict[str, float]], names: Sequence[str],
+         workers: int | None, client: Any, store: Any, seed: int, progress: Progress,
+         phase_name: str) -> tuple[dict[str, list[float]], list[int]]:
+    """Each metric's value on each sample (nan where the run failed), and the statuses;
+    with a store, only the samples it lacks are simulated."""
+    from exoarm.optimization.evaluator import Evaluation
+    from exoarm.optimization.store import Store
+
+    n = len(rows)
+    values: dict[str, list[float]] = {name: [math.nan] * n for name in names}
+    status = [0] * n
+    db = None
+    if store is not None:  # the key leaves out the size: a larger set extends it
+        db = Store(store, {"study": "robustness", "model": model.to_mapping(),
+                           "uncertainty": sorted(rows[0]) if rows else [], "seed": seed})
+        known = db.load()
+        for i, (_, _, metrics, st, _) in known.items():
+            if i < n:
+                status[i] = st
+                for name in names:
+                    values[name][i] = metrics["values"][name]
+        todo = [i for i in range(n) if i not in known]
+    else:
+        todo = list(range(n))
+    size = STORE_CHUNK if db is not None else max(1, len(todo))
+    try:
+        with progress.phase(phase_name, len(todo)) as phase:
+            for start in range(0, len(todo), size):
+                chunk = todo[start:start + size]
+                b = simulate_batch(model, [rows[i] for i in chunk], workers=workers,
+                                   client=client,
+                                   progress=lambda d, s=start: phase.update(s + d))
+                for j, i in enumerate(chunk):
+                    status[i] = int(b.status[j])
+                    m = b.metrics[j].to_dict() if b.status[j] == 0 else None
+                    for name in names:
+                        values[name][i] = metric_value(m, name) if m else math.nan
+                    if db is not None:
+                        first = values[names[0]][i]
+                        db.write(i, Evaluation(
+                            x=tuple(rows[i].values()),
+                            objective=first if math.isfinite(first) else math.inf,
+                            metrics={"values": {name: values[name][i] for name in names}},
+                            status=status[i], message=b.messages[j], wall_time=0.0))
+    finally:
+        if db is not None:
+            db.close()
+    return values, status
 
 
 def _stats(values: Sequence[float]) -> dict[str, float]:
