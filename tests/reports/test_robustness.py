@@ -95,3 +95,21 @@ def test_a_store_resumes_and_a_larger_set_extends_it(paper, tmp_path, monkeypatc
     assert simulated == [10]  # only the 10 new samples
     monkeypatch.setattr(R, "simulate_batch", real)
     assert more == robustness(model, samples=30, seed=3)  # as if run whole, no store
+
+
+def test_a_sample_the_model_rejects_fails_alone_and_the_store_knows_the_spread(paper, tmp_path):
+    # solver.dt must divide T: both ends of T in [0.5, 1.5] s pass the load-time check,
+    # a T in between almost never does, and each such sample fails alone
+    model = _model(paper, [{"path": "scenario.T", "distribution": "uniform", "spread": 0.5}])
+    result = robustness(model, samples=6, seed=1)
+    e = result["controllers"]["hybrid"]
+    assert 0 < e["failed"] <= 6 and np.isnan(e["values"]["rms_eF4"]).sum() == e["failed"]
+    db = tmp_path / "s.sqlite"
+    narrow = _model(paper, [{"path": "cuffs.4.K", "distribution": "uniform", "spread": 0.1,
+                             "relative": True}])
+    wide = _model(paper, [{"path": "cuffs.4.K", "distribution": "uniform", "spread": 0.3,
+                           "relative": True}])
+    a = robustness(narrow, samples=5, seed=0, store=db)
+    b = robustness(wide, samples=5, seed=0, store=db)
+    assert a["controllers"]["hybrid"]["values"] != b["controllers"]["hybrid"]["values"]
+    assert b == robustness(wide, samples=5, seed=0)

@@ -93,13 +93,15 @@ class Uncertainty:
         lo, hi = self.bounds
         kept: list[np.ndarray] = []
         count = 0
+        if n <= 0:
+            return np.empty(0)
         for _ in range(MAX_TRIES):
-            if count >= n:
-                return np.concatenate(kept)[:n] if kept else np.empty(0)
             cand = self._raw(rng, max(n, 64))
             ok = cand[(cand >= lo) & (cand <= hi)]
             kept.append(ok)
             count += ok.size
+            if count >= n:
+                return np.concatenate(kept)[:n]
         raise ModelError(f"uncertainty {self.path}: bounds [{lo:g}, {hi:g}] keep too few "
                          f"of its {self.distribution} values")
 
@@ -166,6 +168,9 @@ def parse_uncertainty(entries: Any, origin: str, lookup: Callable[[str], Any],
                                for b in bounds) or not bounds[0] <= bounds[1]):
                 raise ModelError(f"{where}.bounds: expected [low, high] with low <= high")
             bounds = (float(bounds[0]), float(bounds[1]))
+        if relative and nominal == 0 and width > 0:
+            raise ModelError(f"{where}.relative: the nominal value of {path} is 0, so a "
+                             "relative spread is no spread; use an absolute one")
         u = Uncertainty(path=path, distribution=dist, width=float(width), relative=relative,
                         bounds=bounds, nominal=float(nominal))
         lo, hi = u.support()

@@ -159,7 +159,8 @@ class Evaluator:
                                        "failed": len(failed)},
                               status=0 if np.isfinite(value) else (failed[0][1] if failed
                                                                    else 1),
-                              message=failed[0][2] if failed else "",
+                              message=failed[0][2] if failed and not np.isfinite(value)
+                              else "",
                               wall_time=float(sum(r[3] for r in results)))
         metrics, status, message, wall = results[0]
         obj = self.objective.of_metrics(metrics, status) if metrics is not None else float("inf")

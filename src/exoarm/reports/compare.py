@@ -200,6 +200,9 @@ def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
     if tune:
         require_rows(2 * len(controllers) * budget, f"--budget {budget}")
     goal = parse_objective(objective or f"rms_eF{max(1, len(model.cuffs))}", len(model.cuffs))
+    if goal.robust:
+        raise ModelError(f"--objective {goal.text}: compare ranks single runs; use "
+                         "exoarm robustness for statistics over samples")
     base = with_scenario(model, scenario)
     models = {c: with_controller(base, c) for c in controllers}
     t0 = time.perf_counter()

@@ -83,7 +83,8 @@ def robustness(model: Model, controllers: Sequence[str] | None = None, *, sample
         m = with_controller(certain, c)
         if gains and c in gains:
             m = m.with_overrides({f"controller.{p}": v for p, v in gains[c].items()})
-        values, status = _run(m, rows, metric_names(model), workers, client, store, seed,
+        values, status = _run(m, rows, metric_names(model), workers, client, store,
+                              {"entries": out["uncertainty"], "seed": seed},
                               progress, f"robustness {k}/{len(names)} ({c})")
         failed = int(np.sum(np.array(status) != 0))
         out["controllers"][c] = {
@@ -99,10 +100,11 @@ STORE_CHUNK = 256  # samples per committed chunk with a store
 
 
 def _run(model: Model, rows: list[dict[str, float]], names: Sequence[str],
-         workers: int | None, client: Any, store: Any, seed: int, progress: Progress,
-         phase_name: str) -> tuple[dict[str, list[float]], list[int]]:
-    """Each metric's value on each sample (nan where the run failed), and the statuses;
-    with a store, only the samples it lacks are simulated."""
+         workers: int | None, client: Any, store: Any, sampling: dict[str, Any],
+         progress: Progress, phase_name: str) -> tuple[dict[str, list[float]], list[int]]:
+    """Each metric's value on each sample (nan where the run failed or the model rejects
+    the sample), and the statuses; with a store, only the samples it lacks are
+    simulated (its key: the model, the uncertainty entries and the seed)."""
     from exoarm.optimization.evaluator import Evaluation
     from exoarm.optimization.store import Store
 
@@ -111,8 +113,7 @@ def _run(model: Model, rows: list[dict[str, float]], names: Sequence[str],
     status = [0] * n
     db = None
     if store is not None:  # the key leaves out the size: a larger set extends it
-        db = Store(store, {"study": "robustness", "model": model.to_mapping(),
-                           "uncertainty": sorted(rows[0]) if rows else [], "seed": seed})
+        db = Store(store, {"study": "robustness", "model": model.to_mapping(), **sampling})
         known = db.load()
         for i, (_, _, metrics, st, _) in known.items():
             if i < n:
@@ -127,9 +128,8 @@ def _run(model: Model, rows: list[dict[str, float]], names: Sequence[str],
         with progress.phase(phase_name, len(todo)) as phase:
             for start in range(0, len(todo), size):
                 chunk = todo[start:start + size]
-                b = simulate_batch(model, [rows[i] for i in chunk], workers=workers,
-                                   client=client,
-                                   progress=lambda d, s=start: phase.update(s + d))
+                b = _batch(model, [rows[i] for i in chunk], workers, client,
+                           lambda d, s=start: phase.update(s + d))
                 for j, i in enumerate(chunk):
                     status[i] = int(b.status[j])
                     m = b.metrics[j].to_dict() if b.status[j] == 0 else None
@@ -146,6 +146,35 @@ def _run(model: Model, rows: list[dict[str, float]], names: Sequence[str],
         if db is not None:
             db.close()
     return values, status
+
+
+REJECTED = -1  # status of a sample the model rejects (two fields at odds, say)
+
+
+def _batch(model: Model, rows: list[dict[str, float]], workers: int | None, client: Any,
+           progress: Any) -> Any:
+    """simulate_batch, with a sample the model rejects failing alone (status -1)."""
+    from exoarm.simulation.result import BatchResult
+
+    try:
+        return simulate_batch(model, rows, workers=workers, client=client, progress=progress)
+    except ModelError as exc:
+        if len(rows) == 1:
+            n, nc = model.n_joints, len(model.cuffs)
+            from exoarm.metrics import failed_metrics
+
+            inf = np.full((1, 1), np.inf)
+            return BatchResult(overrides=rows, rms_eF=np.full((1, nc), np.inf),
+                               rms_eF_all=inf[0], rms_theta_error=np.full((1, n), np.inf),
+                               final_error=np.full((1, n), np.inf),
+                               peak_error=np.full((1, n), np.inf),
+                               status=np.array([REJECTED]), messages=[str(exc)],
+                               nfev=np.zeros(1, np.int64), wall_time=0.0,
+                               metrics=[failed_metrics(n, nc)])
+    parts = [_batch(model, [r], workers, client, None) for r in rows]
+    if progress is not None:
+        progress(len(rows))
+    return BatchResult.concat(parts)
 
 
 def _stats(values: Sequence[float]) -> dict[str, float]:
@@ -183,9 +212,10 @@ def violin_figure(result: dict[str, Any], path: Any) -> None:
     for ax, name in zip(axes.ravel(), names, strict=False):
         data = [np.asarray(result["controllers"][c]["values"][name], dtype=float)
                 for c in labels]
-        data = [d[np.isfinite(d)] if np.isfinite(d).any() else np.array([np.nan])
-                for d in data]
-        ax.violinplot(data, showmedians=True)
+        shown = [k for k, d in enumerate(data) if np.isfinite(d).sum() > 0]
+        if shown:  # a controller whose every run failed has no violin
+            ax.violinplot([data[k][np.isfinite(data[k])] for k in shown],
+                          positions=[k + 1 for k in shown], showmedians=True)
         ax.set_xticks(range(1, len(labels) + 1), labels, fontsize=8)
         ax.set_title(name, fontsize=9)
         ax.grid(True, alpha=0.3)

@@ -16,8 +16,6 @@ import os
 from collections.abc import Callable, Sequence
 from typing import Any
 
-import numpy as np
-
 from exoarm.errors import ExoarmError
 
 CHUNK = 64          # runs per task, at least
@@ -75,20 +73,14 @@ def run_batch(client: Any, model: Any, rows: Sequence[dict[str, Any]], metrics: 
     parts: list[Any] = [None] * len(chunks)
     done = 0
     for fut in as_completed(futures):
-        parts[index[fut.key]] = fut.result()
+        try:
+            parts[index[fut.key]] = fut.result()
+        except ExoarmError as exc:
+            raise ExoarmError(f"on a Dask worker: {exc}") from None
+        except Exception as exc:  # noqa: BLE001 (a worker's failure, as one line)
+            raise ExoarmError(f"--scheduler: chunk {index[fut.key] + 1} of {len(chunks)} "
+                              f"failed on the cluster: {type(exc).__name__}: {exc}") from None
         done += len(chunks[index[fut.key]])
         if progress is not None:
             progress(done)
-    return BatchResult(
-        overrides=[r for p in parts for r in p.overrides],
-        rms_eF=np.vstack([p.rms_eF for p in parts]),
-        rms_eF_all=np.concatenate([p.rms_eF_all for p in parts]),
-        rms_theta_error=np.vstack([p.rms_theta_error for p in parts]),
-        final_error=np.vstack([p.final_error for p in parts]),
-        peak_error=np.vstack([p.peak_error for p in parts]),
-        status=np.concatenate([p.status for p in parts]),
-        messages=[m for p in parts for m in p.messages],
-        nfev=np.concatenate([p.nfev for p in parts]),
-        wall_time=float(sum(p.wall_time for p in parts)),
-        metrics=[m for p in parts for m in p.metrics],
-        lanes=all(p.lanes for p in parts))
+    return BatchResult.concat(parts)

@@ -240,6 +240,23 @@ class BatchResult:
     def __len__(self) -> int:
         return len(self.overrides)
 
+    @classmethod
+    def concat(cls, parts: list[BatchResult]) -> BatchResult:
+        """The runs of several batches, in order, as one (wall times added)."""
+        return cls(
+            overrides=[r for p in parts for r in p.overrides],
+            rms_eF=np.vstack([p.rms_eF for p in parts]),
+            rms_eF_all=np.concatenate([p.rms_eF_all for p in parts]),
+            rms_theta_error=np.vstack([p.rms_theta_error for p in parts]),
+            final_error=np.vstack([p.final_error for p in parts]),
+            peak_error=np.vstack([p.peak_error for p in parts]),
+            status=np.concatenate([p.status for p in parts]),
+            messages=[m for p in parts for m in p.messages],
+            nfev=np.concatenate([p.nfev for p in parts]),
+            wall_time=float(sum(p.wall_time for p in parts)),
+            metrics=[m for p in parts for m in p.metrics],
+            lanes=all(p.lanes for p in parts))
+
     def to_pandas(self) -> pd.DataFrame:
         """One row per run: its overrides, metrics (cuffs and joints from 1), status."""
         import pandas as pd
