@@ -149,6 +149,22 @@ def reproduce(out: str | Path, *, model: str = "paper2023", study: str = "short"
     sizes: dict[str, Any] = {**OS.SIZES, "none": None}
     if study not in sizes:
         raise ValueError(f"study must be one of {', '.join(sizes)}, got {study!r}")
+    from exoarm.reports import warm
+
+    # the study's and the comparison's lane kernels compile on the idle core meanwhile
+    child = warm.start(model) if study in ("short", "full") else None
+    try:
+        return _reproduce(out, model, study, sizes, workers, progress)
+    finally:
+        if child is not None and child.poll() is None:
+            child.kill()
+            child.wait()
+
+
+def _reproduce(out: str | Path, model: str, study: str, sizes: dict[str, Any],
+               workers: int | None, progress: Progress) -> dict[str, Any]:
+    from exoarm.reports import optimization_study as OS
+
     rows = []
     results: dict[tuple[str, str], SimulationResult] = {}
     with progress.phase("the paper's run under each reading",

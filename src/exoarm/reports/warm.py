@@ -1,0 +1,51 @@
+"""Compile, in a second process, the kernels a long job will need later.
+
+``exoarm reproduce`` spends its first minute on single runs, one core busy; the lane
+kernels of its study and comparison take 20 to 30 s each to compile. A child process
+started at the beginning (``python -m exoarm.reports.warm MODEL``) compiles them on the
+idle core into the shared kernel cache, in the order the job needs them; the job then
+loads them instead of compiling. Nothing depends on it: a kernel the child has not
+finished is compiled by the job as before, with the same result.
+"""
+
+from __future__ import annotations
+
+import sys
+
+TINY = {"scenario.T": 0.01, "solver.dt": 0.01}
+
+
+def warm(model_name: str) -> None:
+    """The lane kernels of the study (printed and Lagrangian dynamics), then those of
+    the comparison's law with a state of its own (admittance) and its single run."""
+    from exoarm.model.load import load_model
+    from exoarm.reports.optimization_study import STUDY_TOL
+    from exoarm.simulation import compiled
+    from exoarm.simulation.simulate import simulate, simulate_batch
+
+    compiled.quiet = True
+    rows = [{}] * 8  # more rows than threads: the lane kernel
+    for variant in ("paper", "rigid-body"):
+        m = load_model(model_name, {"dynamics.variant": variant, **STUDY_TOL, **TINY})
+        simulate_batch(m, rows, metrics="forces")
+    m = load_model(model_name, {"controller.type": "admittance", **STUDY_TOL, **TINY})
+    simulate_batch(m, rows, metrics="forces")
+    simulate(m)
+
+
+def start(model_name: str):
+    """The child process, or None if it cannot start (the job compiles as before)."""
+    import os
+    import subprocess
+
+    try:
+        return subprocess.Popen([sys.executable, "-m", "exoarm.reports.warm", model_name],
+                                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL,
+                                env={**os.environ, "EXOARM_PROGRESS": "0"})
+    except OSError:
+        return None
+
+
+if __name__ == "__main__":
+    warm(sys.argv[1] if len(sys.argv) > 1 else "paper2023")
