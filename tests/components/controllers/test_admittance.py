@@ -1,6 +1,6 @@
 """Admittance control against the linear ODE it should leave (matrix exponential, SciPy).
 
-A wearer of this file pushes the pendulum's cuff with a constant force F0: u_H = F0 l
+A wearer (conftest) pushes the pendulum's cuff with a constant force F0: u_H = F0 l
 (l = 0.2 m by geometry), and with the disturbance off the sensor reads F_ms = -F_H, so
 u_F = -u_H. With gravity and friction cancelled the law leaves
 
@@ -14,23 +14,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.linalg import expm
 
 import exoarm
 
 MV, DV, KV, F0 = 0.05, 0.5, 20.0, 2.0
 
 
-@exoarm.wearer("test-constant-push", params=[
-    exoarm.Param("F0", "N", "the wearer's force at every cuff", default=1.0)])
-def constant_push(s, F0):
-    """F_H = F0, N (the product keeps the lane type of the signals)."""
-    return F0 + 0.0 * s.theta
 
-
-def test_speed_and_virtual_state_follow_the_linear_system(pendulum):
+def test_speed_and_virtual_state_follow_the_linear_system(pendulum, propagate):
     r = exoarm.simulate(pendulum.build({
-        "human.type": "test-constant-push", "human.F0": F0,
+        "human.type": "test-constant-force", "human.F0": F0,
         "controller.type": "admittance", "controller.Mv": MV, "controller.Dv": DV,
         "controller.Kv": KV, "scenario.theta_ds": [0.0]}, cuff={}))
     I, uH = pendulum.I, F0 * pendulum.lever
@@ -40,7 +33,7 @@ def test_speed_and_virtual_state_follow_the_linear_system(pendulum):
                   [0.0, -KV / I, KV / I, uH / I],
                   [0.0, 0.0, -DV / MV, uH / MV],
                   [0.0, 0.0, 0.0, 0.0]])
-    ref = _propagate(A, [0.0, 0.0, 0.0, 1.0], r.t)
+    ref = propagate(A, [0.0, 0.0, 0.0, 1.0], r.t)
     np.testing.assert_allclose(r.theta[:, 0], ref[:, 0], rtol=0, atol=1e-6)
     np.testing.assert_allclose(r.omega[:, 0], ref[:, 1], rtol=0, atol=1e-6)
     np.testing.assert_allclose(r.law_state[:, 0], ref[:, 2], rtol=0, atol=1e-6)
@@ -48,11 +41,3 @@ def test_speed_and_virtual_state_follow_the_linear_system(pendulum):
     assert r.omega[-1, 0] == pytest.approx(uH * (1.0 / DV + 1.0 / KV), rel=1e-8)
     assert r.theta[-1, 0] > 1.0  # it turned far: the gravity compensation mattered
 
-
-def _propagate(A, x0, t):
-    """x(t) of x' = A x on the uniform grid t: x_{k+1} = expm(A dt) x_k."""
-    E, x = expm(A * (t[1] - t[0])), np.array(x0, dtype=float)
-    out = [x]
-    for _ in t[1:]:
-        out.append(x := E @ x)
-    return np.array(out)
