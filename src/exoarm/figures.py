@@ -43,6 +43,24 @@ def _grid(count: int, ax: Any) -> tuple[Figure, np.ndarray]:
     return fig, axes.ravel()
 
 
+def _finish(axes: np.ndarray, n: int, legend_size: int) -> None:
+    """Grid on the n panels in use, time labels on the bottom row, a legend on the first."""
+    for a in axes[:n]:
+        a.grid(True, alpha=0.3)
+    for a in axes[max(0, n - 2):n]:
+        a.set_xlabel("time t (s)")
+    axes[0].legend(loc="best", fontsize=legend_size)
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    """Write fig as a PNG at path and free it."""
+    import matplotlib.pyplot as plt
+
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def plot_result(result: SimulationResult, kind: str = "angles", ax: Any = None) -> Figure:
     """Draw one of the paper's figures.
 
@@ -85,11 +103,7 @@ def plot_result(result: SimulationResult, kind: str = "angles", ax: Any = None) 
             a.set_ylabel(f"${sym}_{j + 1}$ ({unit})")
         title = ("Joint angles (paper Fig. 3)" if kind == "angles"
                  else "Joint angular velocities (paper Fig. 4)")
-    for a in axes[:n]:
-        a.grid(True, alpha=0.3)
-    for a in axes[max(0, n - 2):n]:
-        a.set_xlabel("time t (s)")
-    axes[0].legend(loc="best", fontsize=8)
+    _finish(axes, n, 8)
     if ax is None:
         m = result.model
         fig.suptitle(f"{title}\n{m.name}, dynamics {m.variant}, {m.solver.method} "
@@ -100,16 +114,9 @@ def plot_result(result: SimulationResult, kind: str = "angles", ax: Any = None) 
 
 def save_figures(result: SimulationResult, folder: Path, prefix: str = "") -> list[Path]:
     """Write the three figures as PNG files into ``folder``; returns their paths."""
-    import matplotlib.pyplot as plt
 
-    paths = []
-    for kind in KINDS:
-        fig = plot_result(result, kind)
-        path = Path(folder) / f"{prefix}{FILES[kind]}"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        paths.append(path)
-    return paths
+    return [_save(plot_result(result, kind), Path(folder) / f"{prefix}{FILES[kind]}")
+            for kind in KINDS]
 
 
 OVERLAYS = ("angles", "forces", "voltages")
@@ -152,10 +159,7 @@ def plot_overlay(results: Mapping[str, SimulationResult], kind: str = "angles") 
             for sign in (-1, 1):
                 a.axhline(sign * umax, color="k", ls=":", lw=0.8)
             a.set_ylabel(f"$U_{i + 1}$ (V)")
-        a.grid(True, alpha=0.3)
-    for a in axes[max(0, n - 2):n]:
-        a.set_xlabel("time t (s)")
-    axes[0].legend(loc="best", fontsize=7)
+    _finish(axes, n, 7)
     title = {"angles": "Joint angles", "forces": "Interaction forces at the cuffs",
              "voltages": "Motor voltages"}[kind]
     fig.suptitle(f"{title}: {first.model.name}, {first.model.scenario.intent.type} "
@@ -168,13 +172,6 @@ def save_overlays(results: Mapping[str, SimulationResult], folder: Path,
                   stem: str = "compare") -> list[Path]:
     """Write the three overlays into ``folder`` as ``<stem>_angles.png``,
     ``<stem>_forces.png`` and ``<stem>_voltages.png``; returns their paths."""
-    import matplotlib.pyplot as plt
 
-    paths = []
-    for kind in OVERLAYS:
-        fig = plot_overlay(results, kind)
-        path = Path(folder) / f"{stem}_{kind}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        paths.append(path)
-    return paths
+    return [_save(plot_overlay(results, kind), Path(folder) / f"{stem}_{kind}.png")
+            for kind in OVERLAYS]
