@@ -11,6 +11,7 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from exoarm.errors import ExoarmError
 
@@ -125,12 +126,31 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     return 0
 
 
+def _report(args: argparse.Namespace, default_out: Path, name: str, result: dict,
+            title: str, lines: list[str], draw: Any) -> int:
+    """Write ``<name>.json``, ``<name>.md`` (title and table) and the figures (``draw``
+    into the folder) into the run folder at once; print the JSON or the table."""
+    from exoarm.runfolder import run_folder, write_json
+
+    out = Path(args.out) if args.out else default_out
+    with run_folder(out) as tmp:
+        write_json(tmp / f"{name}.json", result)
+        (tmp / f"{name}.md").write_text(f"# {title}\n\n" + "\n".join(lines) + "\n",
+                                       encoding="utf-8")
+        draw(tmp)
+    if args.json:
+        print(json.dumps(json.loads((out / f"{name}.json").read_text()), indent=2))
+    else:
+        print("\n".join(lines))
+        print(f"wrote {out}/")
+    return 0
+
+
 def cmd_compare(args: argparse.Namespace) -> int:
     from exoarm.figures import save_overlays
     from exoarm.model.load import load_model
     from exoarm.progress import Progress
     from exoarm.reports.compare import compare, table
-    from exoarm.runfolder import run_folder, write_json
 
     model = load_model(args.model, _overrides(args.set))
     names = [c.strip() for c in args.controllers.split(",") if c.strip()]
@@ -138,28 +158,17 @@ def cmd_compare(args: argparse.Namespace) -> int:
                            objective=args.objective, budget=args.budget, seed=args.seed,
                            workers=args.workers,
                            progress=Progress(enabled=False if args.quiet else None))
-    out = Path(args.out) if args.out else Path("runs") / f"compare-{model.name}"
-    with run_folder(out) as tmp:
-        write_json(tmp / "compare.json", result)
-        how = (f"tuned by BCMO, {args.budget} evaluations, seed {args.seed}" if args.tune
-               else "shipped gains")
-        (tmp / "compare.md").write_text(
-            f"# Controllers on {model.name}, {result['scenario']} scenario ({how})\n\n"
-            + "\n".join(table(result)) + "\n", encoding="utf-8")
-        save_overlays(runs, tmp)
-    if args.json:
-        print(json.dumps(json.loads((out / "compare.json").read_text()), indent=2))
-    else:
-        print("\n".join(table(result)))
-        print(f"wrote {out}/")
-    return 0
+    how = (f"tuned by BCMO, {args.budget} evaluations, seed {args.seed}" if args.tune
+           else "shipped gains")
+    return _report(args, Path("runs") / f"compare-{model.name}", "compare", result,
+                   f"Controllers on {model.name}, {result['scenario']} scenario ({how})",
+                   table(result), lambda folder: save_overlays(runs, folder))
 
 
 def cmd_robustness(args: argparse.Namespace) -> int:
     from exoarm.model.load import load_model
     from exoarm.progress import Progress
     from exoarm.reports.robustness import robustness, table, violin_figure
-    from exoarm.runfolder import run_folder, write_json
 
     model = load_model(args.model, _overrides(args.set))
     names = ([c.strip() for c in args.controllers.split(",") if c.strip()]
@@ -174,19 +183,9 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     finally:
         if client is not None:
             client.close()
-    out = Path(args.out) if args.out else Path("runs") / f"robustness-{model.name}"
-    with run_folder(out) as tmp:
-        write_json(tmp / "robustness.json", result)
-        (tmp / "robustness.md").write_text(
-            f"# Robustness of {model.name}: {args.samples} samples, seed {args.seed}\n\n"
-            + "\n".join(table(result)) + "\n", encoding="utf-8")
-        violin_figure(result, tmp / "robustness.png")
-    if args.json:
-        print(json.dumps(json.loads((out / "robustness.json").read_text()), indent=2))
-    else:
-        print("\n".join(table(result)))
-        print(f"wrote {out}/")
-    return 0
+    return _report(args, Path("runs") / f"robustness-{model.name}", "robustness", result,
+                   f"Robustness of {model.name}: {args.samples} samples, seed {args.seed}",
+                   table(result), lambda folder: violin_figure(result, folder / "robustness.png"))
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
