@@ -6,18 +6,19 @@ import numpy as np
 
 import exoarm
 from exoarm.reports import optimization_study as study
+from exoarm.simulation import simulate as sim
 
 
 def test_repeated_gains_are_answered_without_simulating_again(paper, monkeypatch):
     model = paper.with_overrides({"scenario.T": 0.5})
     rows: list[int] = []
-    real = study.simulate_batch
+    real = sim.simulate_batch
 
     def counting(m, overrides, **kw):
-        rows.append(len(overrides["controller.H1"]))
+        rows.append(len(overrides))
         return real(m, overrides, **kw)
 
-    monkeypatch.setattr(study, "simulate_batch", counting)
+    monkeypatch.setattr(sim, "simulate_batch", counting)
     f = study.objective_batch(model, workers=1)
     first = f(np.array([[1.0, 500.0], [250.0, 30.0], [1.0, 500.0]]))
     again = f(np.array([[250.0, 30.0], [1.0, 500.0], [7.0, 8.0]]))

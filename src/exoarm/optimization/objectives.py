@@ -20,6 +20,7 @@ A run that failed (blow-up, step-size collapse) scores +inf.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -179,3 +180,32 @@ def parse_variables(text: str, model: Model | None = None) -> tuple[Variable, ..
     if len({v.path for v in out}) != len(out):
         raise ModelError(f"--vars {text!r}: a path appears twice")
     return tuple(out)
+
+
+def batch_objective(model: Model, variables: Sequence[Variable], objective: Objective,
+                    workers: int | None = None) -> Callable[..., np.ndarray]:
+    """(k, d) points of the variables -> the objective of each (+inf for a failed run),
+    through :func:`exoarm.simulate_batch` (all cores); a call's ``progress=`` receives
+    the runs it has finished so far.
+
+    A simulation is a deterministic function of its point, so a point met before is
+    answered from memory and each new point is simulated once (BCMO clips its moves to
+    the box and lands on the same corners again and again).
+    """
+    from exoarm.simulation.simulate import simulate_batch
+
+    seen: dict[tuple[float, ...], float] = {}
+
+    def evaluate(pts: np.ndarray,
+                 progress: Callable[[int], None] | None = None) -> np.ndarray:
+        keys = [tuple(float(v) for v in x) for x in np.atleast_2d(np.asarray(pts, float))]
+        new = list(dict.fromkeys(k for k in keys if k not in seen))
+        if new:
+            rows = [{v.path: x for v, x in zip(variables, k, strict=True)} for k in new]
+            b = simulate_batch(model, rows, workers=workers, metrics=objective.metrics,
+                               progress=progress)
+            for k, m, st in zip(new, b.metrics, b.status, strict=True):
+                seen[k] = objective.of_metrics(m.to_dict(), int(st))
+        return np.array([seen[k] for k in keys])
+
+    return evaluate

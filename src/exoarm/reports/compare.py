@@ -27,11 +27,16 @@ from exoarm.model.params import Model
 from exoarm.optimization import baselines
 from exoarm.optimization.bcmo import BCMO, run
 from exoarm.optimization.lockstep import run_together
-from exoarm.optimization.objectives import Objective, Variable, parse_objective
+from exoarm.optimization.objectives import (
+    Objective,
+    Variable,
+    batch_objective,
+    parse_objective,
+)
 from exoarm.progress import QUIET, Progress
 from exoarm.resources import require_rows
 from exoarm.simulation.result import SimulationResult
-from exoarm.simulation.simulate import simulate, simulate_batch
+from exoarm.simulation.simulate import simulate
 
 LIBRARY = ("hybrid", "force-velocity", "pd-gravity", "impedance", "transparent", "admittance")
 SCENARIOS = ("step", "minimum-jerk", "sinusoid")
@@ -86,24 +91,6 @@ def tuned_variables(model: Model) -> tuple[Variable, ...]:
     return out
 
 
-def _objective_of(model: Model, variables: Sequence[Variable], objective: Objective,
-                  workers: int | None) -> Callable[[np.ndarray], np.ndarray]:
-    """(k, d) points -> objective values, each distinct point simulated once."""
-    seen: dict[tuple[float, ...], float] = {}
-
-    def evaluate(pts: np.ndarray) -> np.ndarray:
-        keys = [tuple(float(v) for v in x) for x in np.atleast_2d(pts)]
-        new = list(dict.fromkeys(k for k in keys if k not in seen))
-        if new:
-            rows = [{v.path: x for v, x in zip(variables, k, strict=True)} for k in new]
-            b = simulate_batch(model, rows, workers=workers, metrics=objective.metrics)
-            for k, m, st in zip(new, b.metrics, b.status, strict=True):
-                seen[k] = objective.of_metrics(m.to_dict(), int(st))
-        return np.array([seen[k] for k in keys])
-
-    return evaluate
-
-
 def tune_all(models: dict[str, Model], objective: Objective, budget: int, seed: int,
              workers: int | None = None, progress: Progress = QUIET, where: str = "",
              methods: Sequence[str] = METHODS) -> dict[str, dict[str, Any]]:
@@ -112,7 +99,8 @@ def tune_all(models: dict[str, Model], objective: Objective, budget: int, seed: 
     generations = max(1, budget // NP - 1)
     names = list(models)
     variables = {c: tuned_variables(models[c]) for c in names}
-    objectives = {c: _objective_of(models[c], variables[c], objective, workers) for c in names}
+    objectives = {c: batch_objective(models[c], variables[c], objective, workers)
+                  for c in names}
     width = 1 + max(len(v) for v in variables.values())
 
     def tagged(k: int, f: Callable) -> Callable[[np.ndarray], np.ndarray]:

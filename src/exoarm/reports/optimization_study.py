@@ -27,9 +27,9 @@ from exoarm.model.params import Model
 from exoarm.optimization import baselines
 from exoarm.optimization.bcmo import BCMO, run
 from exoarm.optimization.lockstep import run_together
+from exoarm.optimization.objectives import Variable, batch_objective, parse_objective
 from exoarm.progress import QUIET, Progress
 from exoarm.resources import require_rows
-from exoarm.simulation.simulate import simulate_batch
 
 PAPER_POINT = (101.0, 343.0)
 BOX = ((1.0, 500.0), (1.0, 500.0))
@@ -67,29 +67,15 @@ STUDY_TOL = {"solver.rtol": 1e-8, "solver.atol": 1e-8}
 def objective_batch(model: Model, workers: int | None = None,
                     ) -> Callable[..., np.ndarray]:
     """(k, 2) gain pairs -> RMS(e_F4) (N) of each, +inf for a failed run; a call's
-    ``progress=`` receives the runs it has finished so far (see :func:`simulate_batch`).
+    ``progress=`` receives the runs it has finished so far (see :func:`exoarm.simulate_batch`).
 
-    A simulation is a deterministic function of its gains, so a pair met before is
-    answered from memory and each new pair is simulated once: BCMO clips its moves to
-    the box and lands on the same corners again and again (59 of the 550 points of the
-    paper's run with seed 0 repeat an earlier one, 46 of them (1, 500)).
+    Each distinct pair is simulated once
+    (:func:`exoarm.optimization.objectives.batch_objective`): 59 of the 550 points of
+    the paper's BCMO run with seed 0 repeat an earlier one, 46 of them (1, 500).
     """
-    seen: dict[tuple[float, float], float] = {}
-
-    def evaluate(pts: np.ndarray,
-                 progress: Callable[[int], None] | None = None) -> np.ndarray:
-        pts = np.atleast_2d(np.asarray(pts, dtype=float))
-        keys = [(float(h1), float(h2)) for h1, h2 in pts]
-        new = list(dict.fromkeys(k for k in keys if k not in seen))
-        if new:
-            X = np.array(new)
-            b = simulate_batch(model, {"controller.H1": X[:, 0], "controller.H2": X[:, 1]},
-                               workers=workers, metrics="forces", progress=progress)
-            seen.update(zip(new, np.where(b.status == 0, b.rms_eF[:, 3], np.inf).tolist(),
-                            strict=True))
-        return np.array([seen[k] for k in keys])
-
-    return evaluate
+    variables = (Variable("controller.H1", *BOX[0]), Variable("controller.H2", *BOX[1]))
+    return batch_objective(model, variables, parse_objective("rms_eF4", len(model.cuffs)),
+                           workers)
 
 
 def _stats(results: list[Any]) -> dict[str, Any]:
@@ -211,7 +197,6 @@ def study_table(study: dict[str, Any]) -> list[str]:
 
 def landscape_figure(rd: dict[str, Any], path: Any) -> None:
     """The grid of one reading with the BCMO best points and the paper's point."""
-    from exoarm.optimization.objectives import Variable
     from exoarm.optimization.plots import landscape_plot
 
     g = np.array(rd["grid_axis"])
