@@ -162,6 +162,14 @@ def main() -> None:
 
     f_local, f_cluster = _cluster_overhead(model)
 
+    # (g) the controller at 1 kHz with one sample of delay against the continuous loop,
+    # at the same tolerance (the same model otherwise)
+    sampled = model.with_overrides({"control_loop.rate_hz": 1000.0,
+                                    "control_loop.delay_samples": 1})
+    exoarm.simulate(sampled, metrics="forces")
+    g_med, _ = _median(lambda: exoarm.simulate(sampled, metrics="forces"), rep * 3)
+    g_steps = exoarm.simulate(sampled, metrics="forces").stats
+
     cores = os.cpu_count()
     print(f"exoarm benchmark, {cores} cores, Python {sys.version.split()[0]}")
     print("paper case, T = 20 s, rtol = atol = 1e-6, 1 kHz grid")
@@ -198,6 +206,9 @@ def main() -> None:
         print(f"(f) robustness study, 4,096 runs of the paper's case (K, B, masses +-20 %): "
               f"local {f_local:.2f} s, two-worker LocalCluster {f_cluster:.2f} s; Dask's "
               f"overhead {100 * (f_cluster / f_local - 1):.0f} %  [target <= 15 %]")
+    print(f"(g) 1 kHz loop, one sample of delay: median {1e3 * g_med:8.2f} ms, "
+          f"{g_med / a_med:.1f} x the continuous run (a)  [target <= 2]; "
+          f"{g_steps.naccept} steps ({r.stats.naccept} continuous), {g_steps.nfev} evaluations")
     print(f"ratio (c)/(a) = {c_med / a_med:.0f}   [target >= 200]")
     d8 = d_fine[1e-8][0]
     print(f"targets: (c)/(a) >= 200 -> {'met' if c_med / a_med >= 200 else 'missed'}; "
@@ -205,7 +216,8 @@ def main() -> None:
           f"(d) at 1e-6 <= 1.2 s -> {'met' if d_med <= 1.2 else 'missed'}; "
           f"cold start <= 20 s -> {'met' if cold <= 20 else 'missed'}; "
           f"cached start <= 1 s -> {'met' if warm <= 1 else 'missed'}; "
-          f"comparison <= 30 s -> {'met' if e_time <= 30 else 'missed'}")
+          f"comparison <= 30 s -> {'met' if e_time <= 30 else 'missed'}; "
+          f"1 kHz loop <= 2 x -> {'met' if g_med <= 2 * a_med else 'missed'}")
     print(f"agreement: max |theta_exoarm - theta_scipy| = "
           f"{np.max(np.abs(r.theta - ref.y[:4].T)):.2e} rad")
 

@@ -98,6 +98,9 @@ _P, SIZE = _offsets([
     ("T_START", 1), ("T_FINAL", 1), ("T_SWITCH", 1), ("Y0", MAX_STATE),
     ("RTOL", 1), ("ATOL", 1), ("DT", 1), ("SUBSTEPS", 1), ("MAX_STEPS", 1), ("REFINE", 1),
     ("STEP_CONTROL", 1), ("ALL_METRICS", 1),
+    ("DISCRETE", 1), ("RATE", 1), ("DELAY", 1), ("NOISE_STD", 1), ("BIAS", 1),
+    ("ADC_BITS", 1), ("ADC_RANGE", 1), ("COUNTS", 1), ("NOISE_SEED", 1),
+    ("HOLD_U", MAX_JOINTS), ("HOLD_UC", MAX_JOINTS), ("HOLD_RATE", MAX_JOINTS),
 ])
 N_JOINTS = _P["N_JOINTS"]
 N_ROWS = _P["N_ROWS"]
@@ -147,11 +150,25 @@ MAX_STEPS = _P["MAX_STEPS"]
 REFINE = _P["REFINE"]                  # ode45 output points per step (0: none)
 STEP_CONTROL = _P["STEP_CONTROL"]      # 0 adaptive, 1 fixed steps
 ALL_METRICS = _P["ALL_METRICS"]        # 1: every metric; 0: the force and angle errors only
+# The sampled control loop ([control_loop]); the HOLD slots are what the loop holds
+# between ticks, written by the integrator at each tick (0 when a row starts).
+DISCRETE = _P["DISCRETE"]              # 1: the controller runs at ticks; 0: continuous
+RATE = _P["RATE"]                      # loop rate, Hz
+DELAY = _P["DELAY"]                    # command delay, ticks
+NOISE_STD = _P["NOISE_STD"]            # force sensor noise, N
+BIAS = _P["BIAS"]                      # force sensor offset, N
+ADC_BITS = _P["ADC_BITS"]              # force ADC bits (0: no quantization)
+ADC_RANGE = _P["ADC_RANGE"]            # force ADC full scale, N
+COUNTS = _P["COUNTS"]                  # encoder counts per revolution (0: exact angles)
+NOISE_SEED = _P["NOISE_SEED"]          # seed of the sensor noise
+HOLD_U = _P["HOLD_U"]                  # held motor voltage per joint, V
+HOLD_UC = _P["HOLD_UC"]                # held control torque per joint, N m
+HOLD_RATE = _P["HOLD_RATE"]            # held rate of the law's state per joint
 
 # The columns that define a batch's structure: rows that agree on them can share SIMD
 # lanes (one loop over joints, rows, cuffs and masses for all lanes).
 STRUCTURE = ([N_JOINTS, N_ROWS, N_CUFFS, N_MASSES, N_STATE, BEFORE_SWITCH, HAS_INDUCTANCE,
-              LAW, LAW_DRIVE, LAW_READS, INTENT]
+              LAW, LAW_DRIVE, LAW_READS, INTENT, DISCRETE]
              + [DH + DH_STRIDE * r + Dh.IS_JOINT for r in range(MAX_ROWS)]
              + [CUFFS + CUFF_STRIDE * c + f for c in range(MAX_CUFFS)
                 for f in (Cuff.LINK, Cuff.JOINT)]
@@ -162,7 +179,9 @@ STEP_CONTROL_CODES = {"adaptive": 0, "fixed": 1}
 
 # How much of the closed loop an evaluation computes: the cuff forces only (what the
 # metrics need), also the joint torques and motor outputs, or also M and C (Eq. 3).
-FORCES, OUTPUTS, FULL = 0, 1, 2
+# SENSED: the controller computer's view at a tick (measured angles, speeds and cuff
+# forces, the forces from the workspace's MEAS slots), up to the command.
+FORCES, OUTPUTS, FULL, SENSED = 0, 1, 2, 3
 
 # ---------------------------------------------------------------------------------------
 # Workspace: the scratch vector one trajectory's physics works in.
@@ -178,9 +197,11 @@ _W, W_SIZE = _offsets([
     ("INTENT", 2 * MAX_JOINTS),         # wearer's intended angle (rad) and speed (rad/s)
     ("CUFF", 4 * MAX_CUFFS),            # per cuff: F_H, F_ds, F_ms, e_F (N)
     ("JNT", 7 * MAX_JOINTS),            # per joint: see Jnt
+    ("MEAS", MAX_CUFFS),                # measured cuff force at a tick (SENSED), N
 ])
 W_R, W_O, W_M, W_C, W_G = _W["R"], _W["O"], _W["M"], _W["C"], _W["G"]
 W_S, W_CS, W_INTENT, W_CUFF, W_JNT = _W["S"], _W["CS"], _W["INTENT"], _W["CUFF"], _W["JNT"]
+W_MEAS = _W["MEAS"]
 
 
 class CuffOut(IntEnum):

@@ -151,3 +151,35 @@ def test_controller_comparison_is_tuned_and_ranked(report):
             assert e["objective"] == e["tuning"]["BCMO"]["objective"]
         assert f"| {c['ranking'][0]} |" in text
     assert (out / "compare_minimum_jerk_voltages.png").stat().st_size > 10_000
+
+
+def test_hardware_section_is_the_sampled_runs(report):
+    import exoarm
+    from exoarm.reports.compare import LIBRARY
+    from exoarm.reports.hardware import LOOP, PAPER, SPREAD
+    from exoarm.reports.optimization_study import STUDY_TOL
+
+    out, summary = report
+    hw = summary["hardware"]
+    assert json.loads((out / "hardware.json").read_text())["rows"].keys() == hw["rows"].keys()
+    assert set(hw["rows"]) == {PAPER, *LIBRARY}
+    assert sorted(hw["uncertain"]) == sorted(
+        [f"cuffs.{c}.{f}" for c in range(1, 5) for f in "KB"]
+        + [f"masses.{i}.mass" for i in range(1, 4)])
+    # the paper's gains, continuous and at 1 kHz with one sample of delay, run here alone
+    m = exoarm.load_model("paper2023", {**STUDY_TOL, "scenario.T": 2.0})
+    cont = exoarm.simulate(m, metrics="forces").metrics.rms_eF[3]
+    samp = exoarm.simulate(m.with_overrides(LOOP), metrics="forces").metrics.rms_eF[3]
+    row = hw["rows"][PAPER]
+    assert row["continuous"] == cont and row["sampled_nominal"] == samp and samp != cont
+    tuned = summary["controllers"]["runs"]["printed/step"]["controllers"]
+    for c, e in tuned.items():
+        assert hw["rows"][c]["continuous"] == e["objective"]
+        assert hw["rows"][c]["gains"] == e["gains"]
+    for r in hw["rows"].values():
+        s = r["stats"]
+        assert s["q05"] <= s["median"] <= s["q95"] <= s["worst"]
+    assert hw["spread"] == SPREAD and hw["samples"] == 6
+    text = (out / "report.md").read_text()
+    assert "## On hardware" in text and f"| {PAPER} | {cont:.4f} | {samp:.4f} |" in text
+    assert f"{row['stats']['q95']:.4f} N for the paper's gains" in summary["findings"][3]

@@ -13,6 +13,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from exoarm.model.control_loop import ControlLoop
+
 Vec3 = tuple[float, float, float]
 Value = float | tuple[float, ...]
 
@@ -307,6 +309,9 @@ class Model:
     arm, variant, motors, cuffs, human, controller, desired_force, force_sensor,
     disturbance, scenario, solver
         The sections of the model file; ``variant`` is the arm dynamics type.
+    control_loop : ControlLoop
+        The sampled loop and its sensors (:mod:`exoarm.model.control_loop`); continuous
+        time with exact measurements by default.
     uncertainty : tuple of Uncertainty
         The ``[[uncertainty]]`` entries (:mod:`exoarm.model.uncertainty`).
     """
@@ -326,6 +331,7 @@ class Model:
     disturbance: Disturbance
     scenario: Scenario
     solver: Solver
+    control_loop: ControlLoop = ControlLoop()
     uncertainty: tuple[Any, ...] = ()
 
     @property
@@ -361,6 +367,8 @@ class Model:
         so = self.solver
         extra = {"uncertainty": [_entry(u) for u in self.uncertainty]} if self.uncertainty \
             else {}
+        if self.control_loop.to_mapping():
+            extra["control_loop"] = self.control_loop.to_mapping()
         return {
             "model": {"name": self.name, "description": self.description,
                       "source": self.reference, "components": list(self.plugins)},

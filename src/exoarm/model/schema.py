@@ -19,6 +19,8 @@ from exoarm.errors import ModelError
 from exoarm.layout import MAX_CUFFS, MAX_JOINTS, MAX_MASSES, MAX_ROWS
 from exoarm.model import components
 from exoarm.model.components import ComponentSpec
+from exoarm.model.control_loop import KEYS as CONTROL_LOOP_KEYS
+from exoarm.model.control_loop import parse_control_loop
 from exoarm.model.params import (
     Arm,
     Component,
@@ -50,6 +52,7 @@ FIXED_KEYS = {
     "scenario": {"type", "theta0", "omega0", "T", "t_switch", "before_switch"},
     "solver": {"method", "step_control", "rtol", "atol", "dt", "substeps", "max_steps",
                "refine"},
+    "control_loop": set(CONTROL_LOOP_KEYS),
 }
 ARRAYS = {"masses", "cuffs", "uncertainty"}
 DH_KEYS = {"a", "alpha", "d", "offset", "fixed"}
@@ -343,7 +346,9 @@ def build_model(raw: Mapping[str, Any], *, origin: str = "model") -> Model:
                   variant=variant, motors=motors, human=human, cuffs=tuple(cuffs),
                   controller=controller, desired_force=desired_force,
                   force_sensor=force_sensor, disturbance=disturbance, scenario=scenario,
-                  solver=solver)
+                  solver=solver,
+                  control_loop=parse_control_loop(ck, raw.get("control_loop", {}), T,
+                                                  solver.max_steps))
     for kind, name in (("dynamics", variant), ("human", human.type),
                        ("controller", controller.type), ("desired_force", desired_force.type),
                        ("force_sensor", force_sensor.type), ("scenario", intent.type),

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from exoarm.errors import ModelError
+from exoarm.model.control_loop import MAX_SEED
 
 DISTRIBUTIONS = {"normal": "std", "uniform": "spread", "lognormal": "sigma"}
 KEYS = {"path", "distribution", "std", "spread", "sigma", "relative", "bounds"}
@@ -197,3 +198,15 @@ def sample(uncertainty: Sequence[Uncertainty], n: int, seed: int) -> list[dict[s
     columns = {u.path: u.draw(np.random.default_rng(ss), n)
                for u, ss in zip(uncertainty, streams, strict=True)}
     return [{p: float(v[i]) for p, v in columns.items()} for i in range(n)]
+
+
+def sample_model(model: Any, n: int, seed: int) -> list[dict[str, float]]:
+    """:func:`sample` of the model's entries; where the model's sampled loop has sensor
+    noise, sample i also draws its own noise (``control_loop.seed`` + i), so that the
+    spread includes the noise's and every controller still sees the same set."""
+    rows = sample(model.uncertainty, n, seed)
+    cl = model.control_loop
+    if cl.discrete and cl.noise_std > 0.0:
+        for i, row in enumerate(rows):
+            row["control_loop.seed"] = (cl.seed + i) % MAX_SEED
+    return rows

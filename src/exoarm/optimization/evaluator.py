@@ -114,14 +114,14 @@ class Evaluator:
         from dataclasses import replace
 
         from exoarm.errors import ModelError
-        from exoarm.model.uncertainty import sample
+        from exoarm.model.uncertainty import sample_model
 
         self.samples: list[dict[str, float]] = []
         if objective.robust:  # one sample set for every candidate: common random numbers
             if not model.uncertainty:
                 raise ModelError(f"--objective {objective.text}: the model has no "
                                  "[[uncertainty]] entries to take statistics over")
-            self.samples = sample(model.uncertainty, objective.samples, objective.seed)
+            self.samples = sample_model(model, objective.samples, objective.seed)
             model = replace(model, uncertainty=())
         self.model = model
         self.variables = tuple(variables)

@@ -31,9 +31,13 @@ from exoarm.layout import (
     D_FREQ,
     D_OFFSET,
     D_PHASE,
+    DISCRETE,
     FORCES,
     FRICTION,
     FULL,
+    HOLD_RATE,
+    HOLD_U,
+    HOLD_UC,
     JNT_OUT,
     KT,
     LA,
@@ -42,6 +46,7 @@ from exoarm.layout import (
     OMEGA0,
     OUTPUTS,
     RA,
+    SENSED,
     STALL,
     THETA0,
     UMAX,
@@ -50,6 +55,7 @@ from exoarm.layout import (
     W_G,
     W_INTENT,
     W_JNT,
+    W_MEAS,
     Cuff,
     CuffOut,
     Jnt,
@@ -103,7 +109,12 @@ def outputs(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.n
     ``OUTPUTS``: also the joint torques (Eq. 7, 11 to 16). ``FULL``: also M, C and the
     generalized force ``u_M + u_H - C - G - F`` (``Jnt.TAU``) that Eq. (3) needs; the
     cuff force errors and forces are mapped to the joints (``u_E``, ``u_F``) only if
-    the controller reads them.
+    the controller reads them. ``SENSED``: the controller's view at a tick of a sampled
+    loop (y holds the measured angles and speeds, the measured cuff forces are in the
+    workspace's ``W_MEAS`` slots), up to the command ``U`` and the law's rate in dy.
+
+    In a sampled loop (``DISCRETE``) every level but ``SENSED`` applies the command
+    held since the last tick (``HOLD_*`` slots of p) instead of evaluating the law.
     dI_a/dt, if any, goes into dy.
     """
     n = n_joints(sys, p)
@@ -131,6 +142,8 @@ def outputs(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.n
         F_H = wearer_force(sys, p, jc, c, s)
         F_ds = desired_force(sys, p, jc, c, s)
         F_ms = sensor_force(sys, p, jc, c, SensorSignals(F_H, F_d))
+        if level == SENSED:
+            F_ms = ld(w, W_MEAS + c) + zero
         e_F = F_ds - F_ms
         o = W_CUFF + CUFF_OUT * c
         st(w, o + CuffOut.F_H, F_H)
@@ -159,24 +172,37 @@ def outputs(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.n
     has_L = has_inductance(sys, p)
     held = n_state(sys, p) > (3 if has_L else 2) * n
     z0 = n_state(sys, p) - n  # the law's states come last
+    sampled = ldi(p, DISCRETE) != 0 and level != SENSED
     for j in range(n):
         o = W_JNT + JNT_OUT * j
         th, omega = ld(y, j), ld(y, n + j)
         th_ds, om_ds = ld(w, W_INTENT + 2 * j), ld(w, W_INTENT + 2 * j + 1)
         friction = ld(p, FRICTION + j) * omega
-        z = ld(y, z0 + j) if held else zero
-        s = JointSignals(t, th, omega, th_ds, om_ds, th_ds - th, om_ds - omega,
-                         ld(w, W_G + j), friction, ld(w, o + Jnt.U_E), ld(w, o + Jnt.U_F), z)
-        law, rate = control_law(sys, p, j, 0, s)
-        u_C = select(active, law, 0.0)
-        if held:  # the law's state moves only while it drives the motors
-            st(dy, z0 + j, select(active, rate, 0.0))
-        if inverse_drive(sys, p):
-            U = select(active, inverse_static_voltage(u_C, omega, ld(p, MOTOR_GAIN + j),
-                                                      ld(p, BACK_EMF + j), ld(p, UMAX + j)),
-                       0.0)
+        if sampled:  # the command held since the last tick
+            u_C = select(active, ld(p, HOLD_UC + j) + zero, zero)
+            U = select(active, ld(p, HOLD_U + j) + zero, zero)
+            if held:
+                st(dy, z0 + j, select(active, ld(p, HOLD_RATE + j) + zero, zero))
         else:
-            U = select(active, motor_voltage(u_C, ld(p, STALL + j), ld(p, UMAX + j)), 0.0)
+            z = ld(y, z0 + j) if held else zero
+            s = JointSignals(t, th, omega, th_ds, om_ds, th_ds - th, om_ds - omega,
+                             ld(w, W_G + j), friction, ld(w, o + Jnt.U_E),
+                             ld(w, o + Jnt.U_F), z)
+            law, rate = control_law(sys, p, j, 0, s)
+            u_C = select(active, law, 0.0)
+            if inverse_drive(sys, p):
+                U = select(active, inverse_static_voltage(u_C, omega, ld(p, MOTOR_GAIN + j),
+                                                          ld(p, BACK_EMF + j),
+                                                          ld(p, UMAX + j)), 0.0)
+            else:
+                U = select(active, motor_voltage(u_C, ld(p, STALL + j), ld(p, UMAX + j)),
+                           0.0)
+            if held:  # the law's state moves only while it drives the motors
+                st(dy, z0 + j, select(active, rate, 0.0))
+        st(w, o + Jnt.U_C, u_C)
+        st(w, o + Jnt.U_S, U)
+        if level == SENSED:
+            continue
         static = select(powered, motor_torque(U, omega, ld(p, MOTOR_GAIN + j),
                                               ld(p, BACK_EMF + j)), 0.0)
         if has_L:
@@ -187,8 +213,6 @@ def outputs(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.n
                                                           ld(p, RA + j), La), 0.0))
         else:
             u_M = static
-        st(w, o + Jnt.U_C, u_C)
-        st(w, o + Jnt.U_S, U)
         st(w, o + Jnt.U_M, u_M)
         st(w, o + Jnt.TAU, u_M + ld(w, o + Jnt.U_H) - ld(w, W_C + j) - ld(w, W_G + j)
            - friction)
@@ -215,6 +239,13 @@ def forces(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.nd
            stage2: bool) -> None:
     """:func:`outputs` at ``FORCES`` (what the metrics need), a function of its own."""
     outputs(sys, t, y, p, w, dy, FORCES, stage2)
+
+
+@jit_call
+def sensed(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.ndarray,
+           stage2: bool) -> None:
+    """:func:`outputs` at ``SENSED`` (a sampled loop's tick, one run), of its own."""
+    outputs(sys, t, y, p, w, dy, SENSED, stage2)
 
 
 @jit_call

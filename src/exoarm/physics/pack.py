@@ -104,6 +104,13 @@ def pack(model: Model) -> np.ndarray:
     p[L.SUBSTEPS], p[L.MAX_STEPS], p[L.REFINE] = so.substeps, so.max_steps, so.refine
     p[L.STEP_CONTROL] = L.STEP_CONTROL_CODES[so.step_control]
     p[L.ALL_METRICS] = 1.0
+    cl = model.control_loop
+    if cl.discrete:
+        p[L.DISCRETE], p[L.RATE], p[L.DELAY] = 1.0, cl.rate_hz, cl.delay_samples
+        p[L.NOISE_STD], p[L.BIAS], p[L.NOISE_SEED] = cl.noise_std, cl.bias, cl.seed
+        p[L.ADC_BITS] = cl.adc_bits or 0
+        p[L.ADC_RANGE] = cl.adc_range or 0.0
+        p[L.COUNTS] = cl.counts_per_rev or 0
     return p
 
 

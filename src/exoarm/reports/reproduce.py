@@ -182,7 +182,12 @@ def _reproduce(out: str | Path, model: str, study: str, sizes: dict[str, Any],
     opt_study = (OS.run_study(model, list(READINGS), sizes[study], workers, progress)
                  if sizes[study] else None)
     controllers, compared = run_comparison(model, study, workers, progress)
-    summary = {"model": model, "findings": findings(rows, opt_study, controllers),
+    from exoarm.reports import hardware
+
+    hw = hardware.run_hardware(model, controllers, study,
+                               dict(zip(("H1", "H2"), PAPER_GAINS, strict=True)), workers,
+                               progress)
+    summary = {"model": model, "findings": findings(rows, opt_study, controllers, hw),
                "paper_rms_eF4": PAPER_RMS_EF4, "gains": PAPER_GAINS,
                "criteria": {"converge_rad": CONVERGE_TOL, "track_ratio": TRACK_RATIO,
                             "rms_eF4_match": "rounds to 0.46 N (|x - 0.46| < 0.005)"},
@@ -196,15 +201,17 @@ def _reproduce(out: str | Path, model: str, study: str, sizes: dict[str, Any],
             write_json(tmp / "controllers.json", controllers)
             for sc, final in compared.items():
                 save_overlays(final, tmp, stem=f"compare_{sc}".replace("-", "_"))
+        if hw is not None:
+            write_json(tmp / "hardware.json", hw)
         save_figures(results[("printed", "ode45 default")], tmp)
         for reading in READINGS:
             sub = tmp / "readings" / reading.key
             sub.mkdir(parents=True)
             save_figures(results[(reading.key, "converged")], sub)
         write_json(tmp / "summary.json", summary)
-        (tmp / "report.md").write_text(_report(summary, rows, opt_study, controllers),
+        (tmp / "report.md").write_text(_report(summary, rows, opt_study, controllers, hw),
                                        encoding="utf-8")
-    return {**summary, "study": opt_study, "controllers": controllers}
+    return {**summary, "study": opt_study, "controllers": controllers, "hardware": hw}
 
 
 def _range(values: list[float], fmt: str = ".3f", unit: str = "") -> str:
@@ -214,7 +221,8 @@ def _range(values: list[float], fmt: str = ".3f", unit: str = "") -> str:
 
 
 def findings(rows: list[dict[str, Any]], study: dict[str, Any] | None,
-             controllers: dict[str, Any] | None = None) -> list[str]:
+             controllers: dict[str, Any] | None = None,
+             hw: dict[str, Any] | None = None) -> list[str]:
     """The five lines at the top of the report: what the reproduction found, each
     computed from the runs."""
     def row(reading: str, tol: str) -> dict[str, Any]:
@@ -245,7 +253,10 @@ def findings(rows: list[dict[str, Any]], study: dict[str, Any] | None,
         f"{'not converged' if max(moves) >= 0.005 else 'converged to 0.005 N'}: RMS(e_F4) "
         f"moves by {_range(moves)} N between it and the converged tolerance.",
     ]
-    lines.append(_controllers_finding(controllers))
+    from exoarm.reports.hardware import finding
+
+    line = _controllers_finding(controllers)
+    lines.append(line[:-1] + finding(hw) + "." if hw is not None else line)
     if study is None:
         lines.append("- The optimization study was not run (`--study none`).")
         return lines
@@ -399,7 +410,10 @@ def _study_section(study: dict[str, Any] | None) -> list[str]:
 
 def _report(summary: dict[str, Any], rows: list[dict[str, Any]],
             study: dict[str, Any] | None = None,
-            controllers: dict[str, Any] | None = None) -> str:
+            controllers: dict[str, Any] | None = None,
+            hw: dict[str, Any] | None = None) -> str:
+    from exoarm.reports import hardware
+
     printed = next(r for r in rows if r["reading"] == "printed" and r["tol"] == "ode45 default")
     conv = next(r for r in rows if r["reading"] == "printed" and r["tol"] == "converged")
     lines = [
@@ -459,6 +473,7 @@ def _report(summary: dict[str, Any], rows: list[dict[str, Any]],
         "",
         *_study_section(study),
         *_controllers_section(controllers),
+        *hardware.section(hw),
         "## Figures",
         "",
         "The paper's run (as printed, ode45 defaults): Fig. 3 to 5 of the paper redrawn; "

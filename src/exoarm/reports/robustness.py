@@ -18,7 +18,7 @@ import numpy as np
 
 from exoarm.errors import ModelError
 from exoarm.model.params import Model
-from exoarm.model.uncertainty import sample
+from exoarm.model.uncertainty import sample_model
 from exoarm.optimization.objectives import metric_value
 from exoarm.progress import QUIET, Progress
 from exoarm.reports.compare import with_controller
@@ -71,7 +71,7 @@ def robustness(model: Model, controllers: Sequence[str] | None = None, *, sample
         raise ModelError(f"--samples: at least 1, got {samples}")
     names = list(controllers or [model.controller.type])
     require_rows(samples * len(names), f"--samples {samples}")
-    rows = sample(model.uncertainty, samples, seed)
+    rows = sample_model(model, samples, seed)
     certain = replace(model, uncertainty=())  # rows re-validate only the model itself
     out: dict[str, Any] = {"model": model.name, "samples": samples, "seed": seed,
                            "uncertainty": [{"path": u.path, "distribution": u.distribution,

@@ -14,6 +14,13 @@ Each row is integrated over stage 1 ``[t_start, t_switch]`` (if any) and stage 2
 ``[t_switch, t_final]`` (if any), the step-size control restarted at the switch, where
 the motor law changes discontinuously.
 
+A row with a sampled control loop (``DISCRETE``) also steps onto every tick
+``t_start + k / rate``: no step crosses one. At a tick the controller computer reads the
+sensors and computes a command (:func:`exoarm.physics.sampled.tick`); the command of
+tick ``k - delay`` goes into the row's ``HOLD`` slots, which the right-hand side applies
+until the next tick, and f at the tick is evaluated again with it (the step-size
+control goes on). Each lane keeps its delay line and encoder readings in ``DS``.
+
 The run's arithmetic is the same in every mode, so a row's metrics and counters are
 bit for bit the same alone, in a batch, in any lane.
 """
@@ -36,11 +43,19 @@ from exoarm.layout import (
     CNT_NEXT,
     CNT_NFEV,
     CNT_NREJECT,
+    DELAY,
+    DISCRETE,
+    HOLD_RATE,
+    HOLD_U,
+    HOLD_UC,
+    MAX_JOINTS,
     MAX_STAGES,
     MAX_STATE,
     MAX_STEPS,
+    N_JOINTS,
     NOT_POSITIVE_DEFINITE,
     OK,
+    RATE,
     RTOL,
     SIZE,
     STEP_CONTROL,
@@ -53,6 +68,7 @@ from exoarm.layout import (
     W_SIZE,
     Y0,
 )
+from exoarm.physics.sampled import tick
 from exoarm.physics.structure import n_state
 from exoarm.simulation import step_control as SC
 from exoarm.simulation.rk import NV, V_ERR, V_H, V_OK, V_STAGE2, V_T0, V_TNEW, attempt
@@ -61,9 +77,61 @@ from exoarm.simulation.systems import rhs, start_check
 from exoarm.simulation.tableau import method_constants
 
 # per-lane numbers (columns of the ``LS`` array)
-ROW, T, T1, ABSH, HMAX, DONE, NOFAILED, RETRY, STEPS, STAGE, SUB_LEFT, HFIX, TARGET = range(13)
-NLS = 13
+ROW, T, T1, ABSH, HMAX, DONE, NOFAILED, RETRY, STEPS, STAGE, SUB_LEFT, HFIX, TARGET, TICK = \
+    range(14)
+NLS = 14
 NK = MAX_STAGES + 1
+# per-lane numbers of a sampled loop (rows of ``DS``): the last encoder readings, the
+# measured state, the last command (U, u_C, law rate per joint), then the delay line,
+# (delay + 1) commands (U, u_C per joint) by tick modulo delay + 1
+DS_PREV, DS_YM = 0, MAX_JOINTS
+DS_CMD = DS_YM + MAX_STATE
+DS_RING = DS_CMD + 3 * MAX_JOINTS
+DS_ENTRY = 2 * MAX_JOINTS
+
+
+@jit
+def _tick_time(p: np.ndarray, k: float) -> float:
+    """Time of tick k of a sampled loop, s."""
+    return p[T_START] + k / p[RATE]
+
+
+@jit
+def _tick(sys, p: np.ndarray, l: int, t: float, stage2: bool, PL: np.ndarray,
+          LS: np.ndarray, Y: np.ndarray, w1: np.ndarray, y1: np.ndarray, k1: np.ndarray,
+          DS: np.ndarray) -> None:
+    """Lane l's tick at time t (s): the computer's command into the delay line, and the
+    command of ``delay`` ticks ago into the row's and the lane's HOLD slots (zeros
+    before the first one arrives). The law's state integrates its rate undelayed."""
+    k = int(LS[l, TICK])
+    ny = y1.shape[0]
+    for i in range(ny):
+        y1[i] = lget(Y, i, l)
+    d = DS[l]
+    tick(sys, t, k, y1, p, w1, k1, d[DS_YM:DS_YM + ny], d[DS_PREV:DS_PREV + MAX_JOINTS],
+         d[DS_CMD:DS_RING], stage2)
+    n = int(p[N_JOINTS])
+    delay = int(p[DELAY])
+    put = DS_RING + (k % (delay + 1)) * DS_ENTRY
+    for j in range(n):
+        d[put + j] = d[DS_CMD + j]
+        d[put + MAX_JOINTS + j] = d[DS_CMD + n + j]
+    take = DS_RING + ((k - delay) % (delay + 1)) * DS_ENTRY
+    for j in range(n):
+        U = d[take + j] if k >= delay else 0.0
+        u_C = d[take + MAX_JOINTS + j] if k >= delay else 0.0
+        rate = d[DS_CMD + 2 * n + j]
+        p[HOLD_U + j], p[HOLD_UC + j], p[HOLD_RATE + j] = U, u_C, rate
+        lset(PL, HOLD_U + j, l, U)
+        lset(PL, HOLD_UC + j, l, u_C)
+        lset(PL, HOLD_RATE + j, l, rate)
+    LS[l, TICK] = k + 1.0
+
+
+@jit
+def _tick_due(p: np.ndarray, LS: np.ndarray, l: int, t: float) -> bool:
+    """Whether lane l's run has a tick at time t (s) not yet taken."""
+    return p[DISCRETE] != 0.0 and _tick_time(p, LS[l, TICK]) <= t + 1e-12 * max(1.0, abs(t))
 
 
 def stage_slots(z, n, ny):
@@ -91,12 +159,15 @@ def _lane_bad(Y: np.ndarray, l: int, ny: int) -> int:
 
 @jit
 def _start_segment(sys, p: np.ndarray, l: int, t0: float, t1: float, stage2: bool,
-                   LS: np.ndarray, Y: np.ndarray, K: np.ndarray, V: np.ndarray,
-                   w1: np.ndarray, y1: np.ndarray, k1: np.ndarray, cnt: np.ndarray,
-                   info: np.ndarray) -> int:
-    """Set-up of a segment [t0, t1] for lane l: f(t0, y0) and the first step."""
+                   PL: np.ndarray, LS: np.ndarray, Y: np.ndarray, K: np.ndarray,
+                   V: np.ndarray, w1: np.ndarray, y1: np.ndarray, k1: np.ndarray,
+                   cnt: np.ndarray, info: np.ndarray, DS: np.ndarray) -> int:
+    """Set-up of a segment [t0, t1] for lane l: the tick at t0 if there is one, f(t0,
+    y0) and the first step."""
     pw = method_constants(sys)[1]
     ny = y1.shape[0]
+    if _tick_due(p, LS, l, t0):
+        _tick(sys, p, l, t0, stage2, PL, LS, Y, w1, y1, k1, DS)
     for i in range(ny):
         y1[i] = lget(Y, i, l)
     LS[l, T], LS[l, T1] = t0, t1
@@ -124,10 +195,13 @@ def _start_row(sys, P: np.ndarray, b: int, l: int, PL: np.ndarray, LS: np.ndarra
                k1: np.ndarray, SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray,
                G: np.ndarray, acc: np.ndarray,
                cnt: np.ndarray, info: np.ndarray, store: bool, Yout: np.ndarray,
-               Q: np.ndarray) -> int:
+               Q: np.ndarray, DS: np.ndarray) -> int:
     """Load row b into lane l: parameters, the check before the start, initial state,
-    the first output sample, the set-up of the first segment."""
+    the first tick, the first output sample, the set-up of the first segment."""
     p = P[b]
+    for j in range(MAX_JOINTS):
+        p[HOLD_U + j], p[HOLD_UC + j], p[HOLD_RATE + j] = 0.0, 0.0, 0.0
+    LS[l, TICK] = 0.0
     for s in range(SIZE):
         lset(PL, s, l, p[s])
     ny = y1.shape[0]
@@ -139,12 +213,16 @@ def _start_row(sys, P: np.ndarray, b: int, l: int, PL: np.ndarray, LS: np.ndarra
         lset(Y, i, l, p[Y0 + i])
     t0, t_sw, t_end = p[T_START], p[T_SWITCH], p[T_FINAL]
     LS[l, ROW] = b
+    if _tick_due(p, LS, l, t0):
+        _tick(sys, p, l, t0, t_sw <= t0, PL, LS, Y, w1, y1, k1, DS)
     emit_start(sys, l, t0, Y, K, p, SW, SY, SDY, G, t_sw <= t0, acc, store, Yout)
     cnt[CNT_NFEV] += 1
     cnt[CNT_NEXT] = 1
     if t_sw > t0:
-        return _start_segment(sys, p, l, t0, t_sw, False, LS, Y, K, V, w1, y1, k1, cnt, info)
-    return _start_segment(sys, p, l, t_sw, t_end, True, LS, Y, K, V, w1, y1, k1, cnt, info)
+        return _start_segment(sys, p, l, t0, t_sw, False, PL, LS, Y, K, V, w1, y1, k1, cnt,
+                              info, DS)
+    return _start_segment(sys, p, l, t_sw, t_end, True, PL, LS, Y, K, V, w1, y1, k1, cnt,
+                          info, DS)
 
 
 @jit
@@ -153,13 +231,13 @@ def _refill(sys, P: np.ndarray, l: int, PL: np.ndarray, LS: np.ndarray, Y: np.nd
             SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray, G: np.ndarray,
             acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
             status: np.ndarray, store: bool, Yout: np.ndarray, Q: np.ndarray,
-            counter: np.ndarray) -> bool:
+            counter: np.ndarray, DS: np.ndarray) -> bool:
     """Give lane l the next row not yet taken; False if none is left."""
     LS[l, ROW] = -1.0
     b = take_next(counter)
     while b < P.shape[0]:
         st = _start_row(sys, P, b, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G,
-                        acc[b], cnt[b], info[b], store, Yout[b if store else 0], Q)
+                        acc[b], cnt[b], info[b], store, Yout[b if store else 0], Q, DS)
         if st == OK:
             return True
         status[b] = st
@@ -189,8 +267,14 @@ def _idle(l: int, LS: np.ndarray, PL: np.ndarray, Y: np.ndarray, K: np.ndarray,
 def _propose(p: np.ndarray, l: int, LS: np.ndarray, V: np.ndarray, cnt: np.ndarray) -> None:
     """Lane l's next step (a retry keeps its h): V[V_H], V[V_TNEW], and LS[DONE]."""
     t, t1 = LS[l, T], LS[l, T1]
+    tol = 1e-12 * max(1.0, abs(t1))
+    tt = _tick_time(p, LS[l, TICK]) if p[DISCRETE] != 0.0 else t1
     if p[STEP_CONTROL] == 0.0:
         _, absh, h, last = SC.next_step(t, t1, LS[l, ABSH], LS[l, HMAX])
+        if t + tol < tt < t1 - tol and 1.1 * absh >= tt - t:  # onto the tick
+            h = tt - t
+            absh = h
+            last = False
         LS[l, ABSH] = absh
         LS[l, NOFAILED] = 1.0
     else:
@@ -199,6 +283,8 @@ def _propose(p: np.ndarray, l: int, LS: np.ndarray, V: np.ndarray, cnt: np.ndarr
             k = cnt[CNT_NEXT]
             tk = grid_time(p, k, N) if k <= N else t1
             target = min(tk, t1)
+            if t + tol < tt < target - tol:  # onto the tick
+                target = tt
             nsub, hf = SC.fixed_steps(t, target, int(p[SUBSTEPS]), (p[T_FINAL] - p[T_START]) / N)
             LS[l, SUB_LEFT], LS[l, HFIX], LS[l, TARGET] = nsub, hf, target
         h = LS[l, HFIX]
@@ -207,6 +293,8 @@ def _propose(p: np.ndarray, l: int, LS: np.ndarray, V: np.ndarray, cnt: np.ndarr
     lset(V, V_H, l, h)
     if p[STEP_CONTROL] != 0.0 and LS[l, SUB_LEFT] == 1.0:
         lset(V, V_TNEW, l, LS[l, TARGET])
+    elif p[DISCRETE] != 0.0 and h == tt - t:
+        lset(V, V_TNEW, l, tt)
     else:
         lset(V, V_TNEW, l, t1 if last else t + h)
 
@@ -238,7 +326,9 @@ def run_rows(sys, z, zs, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.n
     """
     nl = lanes(z)
     ny = n_state(sys, P[0])
+    ring = 1 + int(np.max(P[:, DELAY]))
     _loop(sys, P, store, Yout, acc, cnt, info, status, counter, Q,
+          np.zeros((nl, DS_RING + ring * DS_ENTRY)),
           slots(z, SIZE), slots(z, W_SIZE), slots(z, ny), slots(z, ny), slots(z, ny),
           stage_slots(z, NK, ny), slots(z, NV), np.zeros((nl, NLS)), np.zeros(W_SIZE),
           np.zeros(ny), np.zeros(ny), slots(zs, W_SIZE), slots(zs, ny), slots(zs, MAX_STATE),
@@ -248,10 +338,10 @@ def run_rows(sys, z, zs, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.n
 @jit_call
 def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
           cnt: np.ndarray, info: np.ndarray, status: np.ndarray, counter: np.ndarray,
-          Q: np.ndarray, PL: np.ndarray, Wk: np.ndarray, Y: np.ndarray, Ytmp: np.ndarray,
-          Ynew: np.ndarray, K: np.ndarray, V: np.ndarray, LS: np.ndarray, w1: np.ndarray,
-          y1: np.ndarray, k1: np.ndarray, SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray,
-          G: np.ndarray) -> None:
+          Q: np.ndarray, DS: np.ndarray, PL: np.ndarray, Wk: np.ndarray, Y: np.ndarray,
+          Ytmp: np.ndarray, Ynew: np.ndarray, K: np.ndarray, V: np.ndarray, LS: np.ndarray,
+          w1: np.ndarray, y1: np.ndarray, k1: np.ndarray, SW: np.ndarray, SY: np.ndarray,
+          SDY: np.ndarray, G: np.ndarray) -> None:
     """The integration loop of :func:`run_rows` over the arrays it allocated (compiled
     without reference counting: views of these arrays cost nothing)."""
     s, pw, floor, _ = method_constants(sys)
@@ -260,7 +350,7 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
     busy = 0
     for l in range(nl):
         if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, acc, cnt,
-                   info, status, store, Yout, Q, counter):
+                   info, status, store, Yout, Q, counter, DS):
             busy += 1
     if busy == 0:
         return
@@ -340,18 +430,28 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
                     elif done:
                         t_sw, t_end = p[T_SWITCH], p[T_FINAL]
                         if LS[l, STAGE] == 0.0 and t_sw < t_end:  # stage 1 ended: stage 2
-                            ended = _start_segment(sys, p, l, t_sw, t_end, True, LS, Y, K, V,
-                                                   w1, y1, k1, cnt[b], info[b])
+                            ended = _start_segment(sys, p, l, t_sw, t_end, True, PL, LS, Y,
+                                                   K, V, w1, y1, k1, cnt[b], info[b], DS)
                             if ended == OK:
                                 continue
                         else:
                             ended = OK
+                    elif _tick_due(p, LS, l, tnew):  # a tick: a new command, f again
+                        stage2 = LS[l, STAGE] != 0.0
+                        _tick(sys, p, l, tnew, stage2, PL, LS, Y, w1, y1, k1, DS)
+                        cnt[b, CNT_NFEV] += 1
+                        if not rhs(sys, tnew, y1, p, w1, k1, stage2):
+                            info[b, 0], info[b, 1] = tnew, -1.0
+                            ended = NOT_POSITIVE_DEFINITE
+                        else:
+                            for i in range(ny):
+                                lset(K[0], i, l, k1[i])
             if ended < 0:
                 continue
             status[b] = ended
             busy -= 1
             if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, acc,
-                       cnt, info, status, store, Yout, Q, counter):
+                       cnt, info, status, store, Yout, Q, counter, DS):
                 busy += 1
             elif busy > 0:
                 _idle(l, LS, PL, Y, K, V, ny)

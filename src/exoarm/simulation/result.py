@@ -57,6 +57,9 @@ class SimulationResult:
     cuff arrays one per cuff. Angles rad, speeds rad/s, forces N, torques N m,
     voltages V, currents A. The metrics were accumulated during the integration; the
     force and torque signals are computed from the stored states on first access.
+
+    ``held`` is, for a sampled loop (``[control_loop]``), the command held at each
+    sample (per joint U in V, u_C in N m, the law state's rate), else None.
     """
 
     model: Model = field(repr=False)
@@ -64,6 +67,7 @@ class SimulationResult:
     states: np.ndarray = field(repr=False)
     metrics: Metrics
     stats: SolverStats
+    held: np.ndarray | None = field(default=None, repr=False)
     _signals: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
@@ -177,11 +181,16 @@ def _grid_signals(result: SimulationResult) -> dict[str, np.ndarray]:
     rows = np.flatnonzero(np.all(np.isfinite(result.states), axis=1))
     O_ok = np.empty((rows.size, width))
     if rows.size:
+        H = (np.zeros((0, 3 * n)) if result.held is None
+             else np.ascontiguousarray(result.held[rows]))
         rest = (p, np.ascontiguousarray(result.t[rows]),
-                np.ascontiguousarray(result.states[rows]), O_ok)
+                np.ascontiguousarray(result.states[rows]), H, O_ok)
         sys = loop_choice(result.model, p)
-        signals(*prepare_any(signals, [((sys, VECTOR, *rest), "output signals"),
-                                       ((sys, 0.0, *rest), "one-instant")]))
+        # a sampled loop's command changes from sample to sample: one instant at a time
+        candidates = [((sys, 0.0, *rest), "one-instant")]
+        if result.held is None:
+            candidates.insert(0, ((sys, VECTOR, *rest), "output signals"))
+        signals(*prepare_any(signals, candidates))
     O[rows] = O_ok
     cuff = O[:, :N_CUFF_SIGNALS * nc].reshape(N, nc, N_CUFF_SIGNALS)
     jnt = O[:, N_CUFF_SIGNALS * nc:].reshape(N, n, N_JOINT_SIGNALS)

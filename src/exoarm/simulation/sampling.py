@@ -16,7 +16,17 @@ import numpy as np
 
 from exoarm._jit import jit, jit_call, jit_index
 from exoarm._simd import lanes, ld, lget, lset, select, st
-from exoarm.layout import DT, REFINE, T_FINAL, T_START
+from exoarm.layout import (
+    DISCRETE,
+    DT,
+    HOLD_RATE,
+    HOLD_U,
+    HOLD_UC,
+    N_JOINTS,
+    REFINE,
+    T_FINAL,
+    T_START,
+)
 from exoarm.simulation.rk import dense_sum, dense_weights
 from exoarm.simulation.systems import observe, record
 from exoarm.simulation.tableau import method_constants
@@ -45,7 +55,8 @@ def _group(sys, G: np.ndarray, count: int, l: int, h: float, Y: np.ndarray, K: n
            Ynew: np.ndarray, p: np.ndarray, SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray,
            stage2: bool, acc: np.ndarray, store: bool, Yout: np.ndarray) -> None:
     """Outputs of lane l's run at the ``count`` instants in G, into the sums in time
-    order (and the grid samples' states into Yout, if ``store``)."""
+    order (and the grid samples' states into Yout, if ``store``, followed in a sampled
+    loop by the command held there: U, u_C and the law's rate per joint)."""
     dense = method_constants(sys)[3]
     width = lanes(ld(G, 0))
     for m in range(count, width):  # fill unused lanes with the last instant, ignored
@@ -70,6 +81,12 @@ def _group(sys, G: np.ndarray, count: int, l: int, h: float, Y: np.ndarray, K: n
             k = int(lget(G, G_INDEX, m))
             for i in range(ny):
                 Yout[k, i] = lget(SY, i, m)
+            if p[DISCRETE] != 0.0:
+                n = int(p[N_JOINTS])
+                for j in range(n):
+                    Yout[k, ny + j] = p[HOLD_U + j]
+                    Yout[k, ny + n + j] = p[HOLD_UC + j]
+                    Yout[k, ny + 2 * n + j] = p[HOLD_RATE + j]
 
 
 @jit_index

@@ -13,6 +13,9 @@ from exoarm._jit import jit_alloc
 from exoarm._simd import lanes, ld, lget, lset, slots
 from exoarm.layout import (
     CUFF_OUT,
+    HOLD_RATE,
+    HOLD_U,
+    HOLD_UC,
     JNT_OUT,
     MAX_STATE,
     T_SWITCH,
@@ -32,10 +35,14 @@ N_JOINT_SIGNALS = len(JOINT_SIGNALS)
 
 
 @jit_alloc
-def signals(sys, zs, p: np.ndarray, t: np.ndarray, Y: np.ndarray, O: np.ndarray) -> None:
+def signals(sys, zs, p: np.ndarray, t: np.ndarray, Y: np.ndarray, H: np.ndarray,
+            O: np.ndarray) -> None:
     """Every output signal at the stored states Y (rows at times t, s) into O: per cuff
     F_H, F_ds, F_ms, e_F (N), then per joint u_H, u_E, u_C (N m), U_s (V), u_M (N m),
-    theta_ds (rad), omega_ds (rad/s); lanes(zs) instants at a time."""
+    theta_ds (rad), omega_ds (rad/s); lanes(zs) instants at a time. A sampled loop's
+    held commands H (rows as Y's: U, u_C, rate per joint) go into p's HOLD slots
+    instant by instant (then zs must be a float: one instant at a time); an empty H
+    leaves p as it is."""
     width = lanes(zs)
     ny = Y.shape[1]
     W, SY, SDY, T = slots(zs, W_SIZE), slots(zs, ny), slots(zs, MAX_STATE), slots(zs, 2)
@@ -48,6 +55,11 @@ def signals(sys, zs, p: np.ndarray, t: np.ndarray, Y: np.ndarray, O: np.ndarray)
             lset(T, 1, m, 1.0 if t[r] >= p[T_SWITCH] else 0.0)
             for i in range(ny):
                 lset(SY, i, m, Y[r, i])
+        if H.shape[0] > 0:
+            for j in range(n):
+                p[HOLD_U + j] = H[start, j]
+                p[HOLD_UC + j] = H[start, n + j]
+                p[HOLD_RATE + j] = H[start, 2 * n + j]
         joint_outputs(sys, ld(T, 0), SY, p, W, SDY, ld(T, 1) != 0.0)
         for m in range(min(width, K - start)):
             col = 0

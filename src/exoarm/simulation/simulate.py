@@ -82,7 +82,9 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
     P = pack(model)[None, :]
     P[0, L.ALL_METRICS] = _metrics_flag(metrics)
     ny = int(P[0, L.N_STATE])
-    Y = np.full((1, N + 1, ny), np.nan)
+    # a sampled loop also stores the command held at each sample (U, u_C, law rate)
+    held = 3 * n if model.control_loop.discrete else 0
+    Y = np.full((1, N + 1, ny + held), np.nan)
     acc = np.zeros((1, L.ACC_SIZE))
     cnt = np.zeros((1, L.CNT_SIZE), dtype=np.int64)
     info = np.zeros((1, 2))
@@ -105,7 +107,8 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
         raise SimulationError(f"{model.name}: {message}")
     metrics = (_metrics(acc[0], P[0], n, nc) if st == L.OK else failed_metrics(n, nc))
     return SimulationResult(
-        model=model, t=np.linspace(0.0, model.scenario.T, N + 1), states=Y[0], metrics=metrics,
+        model=model, t=np.linspace(0.0, model.scenario.T, N + 1), states=Y[0, :, :ny],
+        held=Y[0, :, ny:] if held else None, metrics=metrics,
         stats=SolverStats(method=model.solver.method, nfev=int(cnt[0, L.CNT_NFEV]),
                           naccept=int(cnt[0, L.CNT_NACCEPT]),
                           nreject=int(cnt[0, L.CNT_NREJECT]), status=st, message=message,
