@@ -34,6 +34,10 @@ def test_bad_input_is_one_line_no_traceback_nothing_lost(tmp_path):
     for args, field in [(("--set", "cuffs.3.link=9"), "cuffs.3.link"),
                         (("--set", "controller.H1=nan"), "controller.H1"),
                         (("--set", "scenario.T=-1"), "scenario.T"),
+                        (("--set", "control_loop.rate_hz=0"), "control_loop.rate_hz"),
+                        (("--set", "control_loop.rate_hz=100",
+                          "--set", "control_loop.delay_samples=5000"),
+                         "control_loop.delay_samples"),
                         (("--set", "nonsense"), "nonsense")]:
         p = run("simulate", *args, "--out", str(out), cwd=tmp_path)
         assert p.returncode == 2

@@ -44,6 +44,21 @@ def test_high_rates_converge_to_the_continuous_loop_at_first_order(pendulum, del
     assert np.all(np.abs(orders - 1.0) < 0.1), orders
 
 
+def test_ticks_off_the_output_grid_and_fixed_steps_land_on_every_tick(pendulum):
+    # 300 Hz ticks fall between the 1 kHz output samples; classical RK4 with fixed steps
+    # (no error control) and dopri5 with tight error control must agree if both step
+    # onto every tick, and differ from the 1 kHz loop
+    m = _pd(pendulum, {"control_loop.rate_hz": 300.0, "control_loop.delay_samples": 1})
+    adaptive = exoarm.simulate(m)
+    fixed = exoarm.simulate(m.with_overrides({"solver.method": "rk4",
+                                              "solver.step_control": "fixed",
+                                              "solver.substeps": 4}))
+    faster = exoarm.simulate(m.with_overrides({"control_loop.rate_hz": 1000.0}))
+    assert np.max(np.abs(fixed.theta - adaptive.theta)) < 1e-7
+    assert np.max(np.abs(faster.theta - adaptive.theta)) > 1e-4
+    assert adaptive.stats.naccept >= 300
+
+
 # The delay-margin case: no gravity, no friction, so the plant between ticks is
 # I theta'' = v - c omega with the held v = tau_(k-d) + c omega_(k-d) of the
 # inverse-static drive and c = (mu kt / Ra)(ke mu) its back-EMF damping.

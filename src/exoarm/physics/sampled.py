@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from exoarm._jit import jit
+from exoarm._jit import jit, jit_call
 from exoarm.layout import (
     ADC_BITS,
     ADC_RANGE,
@@ -89,7 +89,7 @@ def adc(x: float, bits: int, full_scale: float) -> float:
     return code * step
 
 
-@jit
+@jit_call
 def tick(sys, t: float, k: int, y: np.ndarray, p: np.ndarray, w: np.ndarray,
          dy: np.ndarray, ym: np.ndarray, prev: np.ndarray, cmd: np.ndarray,
          stage2: bool) -> None:

@@ -68,12 +68,11 @@ from exoarm.layout import (
     W_SIZE,
     Y0,
 )
-from exoarm.physics.sampled import tick
 from exoarm.physics.structure import n_state
 from exoarm.simulation import step_control as SC
 from exoarm.simulation.rk import NV, V_ERR, V_H, V_OK, V_STAGE2, V_T0, V_TNEW, attempt
 from exoarm.simulation.sampling import NG, emit, emit_start, grid_size, grid_time
-from exoarm.simulation.systems import rhs, start_check
+from exoarm.simulation.systems import control_tick, rhs, start_check
 from exoarm.simulation.tableau import method_constants
 
 # per-lane numbers (columns of the ``LS`` array)
@@ -96,7 +95,7 @@ def _tick_time(p: np.ndarray, k: float) -> float:
     return p[T_START] + k / p[RATE]
 
 
-@jit
+@jit_call
 def _tick(sys, p: np.ndarray, l: int, t: float, stage2: bool, PL: np.ndarray,
           LS: np.ndarray, Y: np.ndarray, w1: np.ndarray, y1: np.ndarray, k1: np.ndarray,
           DS: np.ndarray) -> None:
@@ -108,8 +107,8 @@ def _tick(sys, p: np.ndarray, l: int, t: float, stage2: bool, PL: np.ndarray,
     for i in range(ny):
         y1[i] = lget(Y, i, l)
     d = DS[l]
-    tick(sys, t, k, y1, p, w1, k1, d[DS_YM:DS_YM + ny], d[DS_PREV:DS_PREV + MAX_JOINTS],
-         d[DS_CMD:DS_RING], stage2)
+    control_tick(sys, t, k, y1, p, w1, k1, d[DS_YM:DS_YM + ny],
+                 d[DS_PREV:DS_PREV + MAX_JOINTS], d[DS_CMD:DS_RING], stage2)
     n = int(p[N_JOINTS])
     delay = int(p[DELAY])
     put = DS_RING + (k % (delay + 1)) * DS_ENTRY

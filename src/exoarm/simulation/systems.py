@@ -1,12 +1,13 @@
 """What the integrator integrates: the closed loop, or any ODE ``f(t, y, dy)``.
 
-The driver (:mod:`exoarm.simulation.driver`) calls four ports, bound at compile time by
+The driver (:mod:`exoarm.simulation.driver`) calls five ports, bound at compile time by
 the ``system`` part of the :class:`~exoarm.physics.dispatch.Choice`:
 
 - :func:`rhs`: dy/dt at (t, y), and whether the state is admissible;
 - :func:`observe`: the outputs at a group of output times (into the workspace);
 - :func:`record`: add one output time's outputs to the metric sums;
-- :func:`start_check`: a check before the first step (M positive definite).
+- :func:`start_check`: a check before the first step (M positive definite);
+- :func:`control_tick`: a sampled loop's tick (the command the controller computes).
 
 ``closed-loop`` is Eq. (3) (:mod:`exoarm.physics.loop`); ``ode`` is a compiled user
 function registered with :func:`register_ode`, whose outputs are its states alone.
@@ -64,6 +65,7 @@ from exoarm.layout import (
 )
 from exoarm.physics.dispatch import ChoiceType, intent
 from exoarm.physics.loop import evaluate, samples
+from exoarm.physics.sampled import tick
 from exoarm.physics.signals import IntentSignals
 from exoarm.physics.structure import n_cuffs, n_joints
 
@@ -189,6 +191,19 @@ def _record_all(sys, w: np.ndarray, y: np.ndarray, p: np.ndarray, acc: np.ndarra
         if first or last:
             acc[ACC_EDGE_PE + j] += power
             acc[ACC_EDGE_PM + j] += work
+
+
+def control_tick(sys, t, k, y, p, w, dy, ym, prev, cmd, stage2):
+    """Tick k at time t (s) of a sampled loop: the command into cmd
+    (:func:`exoarm.physics.sampled.tick`); nothing for a plain ODE."""
+
+
+@overload(control_tick, jit_options=INLINE)
+def _ov_control_tick(sys, t, k, y, p, w, dy, ym, prev, cmd, stage2):
+    return _by_system(
+        sys, lambda sys, t, k, y, p, w, dy, ym, prev, cmd, stage2: tick(
+            sys, t, k, y, p, w, dy, ym, prev, cmd, stage2),
+        lambda fn: lambda sys, t, k, y, p, w, dy, ym, prev, cmd, stage2: None)
 
 
 def start_check(sys, p, w, y, dy, Q):
