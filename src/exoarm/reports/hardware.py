@@ -58,9 +58,10 @@ def run_hardware(model_name: str, controllers: dict[str, Any] | None, study: str
         (PAPER, "hybrid", paper_gains, None)]
     plan += [(c, c, e["gains"], e["objective"]) for c, e in cmp["controllers"].items()]
     rows: dict[str, Any] = {}
-    for label, c, gains, continuous in plan:
+    for k, (label, c, gains, continuous) in enumerate(plan, 1):
         res = robustness(model, [c], samples=n, seed=0, gains={c: gains}, workers=workers,
-                         progress=progress)["controllers"][c]
+                         progress=progress, phase=f"hardware {k}/{len(plan)}"
+                         )["controllers"][c]
         nominal = simulate(base, overrides={"controller.type": c,
                                             **{f"controller.{p}": v
                                                for p, v in gains.items()}},
@@ -88,8 +89,8 @@ def finding(hw: dict[str, Any] | None) -> str:
         return ""
     rows = hw["rows"]
     best = min((c for c in rows if c != PAPER), key=lambda c: rows[c]["stats"]["q95"])
-    return (f"; on a 1 kHz loop with one sample of delay and ±{hw['spread']:.0%} in K, B and "
-            f"the masses, 95 % of runs stay under {rows[PAPER]['stats']['q95']:.4f} N for "
+    return (f"; on a 1 kHz loop with one sample of delay and ±{100 * hw['spread']:g} % in K, "
+            f"B and the masses, 95 % of runs stay under {rows[PAPER]['stats']['q95']:.4f} N for "
             f"the paper's gains and {rows[best]['stats']['q95']:.4f} N for {best} (the "
             "lowest)")
 
@@ -107,7 +108,7 @@ def section(hw: dict[str, Any] | None) -> list[str]:
         f"{hw['loop']['control_loop.rate_hz']:g} Hz, "
         f"{hw['loop']['control_loop.delay_samples']} sample of delay and a zero-order "
         f"hold, on {hw['samples']} samples (seed {hw['seed']}) with the wearer's K and B "
-        f"at every cuff and every link mass uniform within ±{hw['spread']:.0%} of nominal "
+        f"at every cuff and every link mass uniform within ±{100 * hw['spread']:g} % of nominal "
         f"(the same samples for every controller); horizon {horizon}. Values are "
         f"RMS(e_F{hw['objective'][-1]}) in N: continuous and sampled at the nominal "
         "parameters, then the median, 95 % quantile and worst over the samples. Numbers: "
@@ -118,12 +119,14 @@ def section(hw: dict[str, Any] | None) -> list[str]:
     ]
     for label, r in hw["rows"].items():
         s = r["stats"]
-        lines.append(f"| {label} | {r['continuous']:.4f} | {r['sampled_nominal']:.4f} | "
+        name = f"{label} (tuned)" if label == "hybrid" else label
+        lines.append(f"| {name} | {r['continuous']:.4f} | {r['sampled_nominal']:.4f} | "
                      f"{s['median']:.4f} | {s['q95']:.4f} | {s['worst']:.4f} | "
-                     f"{r['failure_rate']:.0%} |")
+                     f"{100 * r['failure_rate']:.0f} % |")
     worst = max(hw["rows"], key=lambda c: _shift(hw["rows"][c]))
-    lines += ["", f"The loop itself moves RMS(e_F) by up to {_shift(hw['rows'][worst]):.1%} "
-              f"at nominal parameters ({worst}).", ""]
+    moved = 100 * _shift(hw["rows"][worst])
+    lines += ["", f"The loop itself moves RMS(e_F) by up to {moved:.1f} % at nominal "
+              f"parameters ({worst}).", ""]
     return lines
 
 

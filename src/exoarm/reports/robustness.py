@@ -38,7 +38,7 @@ def metric_names(model: Model) -> tuple[str, ...]:
 def robustness(model: Model, controllers: Sequence[str] | None = None, *, samples: int = 256,
                seed: int = 0, gains: Mapping[str, Mapping[str, float]] | None = None,
                workers: int | None = None, client: Any = None, store: Any = None,
-               progress: Progress = QUIET) -> dict[str, Any]:
+               progress: Progress = QUIET, phase: str | None = None) -> dict[str, Any]:
     """Every controller on one seeded sample set of the model's uncertain fields.
 
     Parameters
@@ -59,6 +59,8 @@ def robustness(model: Model, controllers: Sequence[str] | None = None, *, sample
         SQLite file: each sample's metrics are committed as its chunk of
         :data:`STORE_CHUNK` finishes, and a rerun (or a larger ``samples`` with the same
         seed: a larger set extends a smaller one) simulates only what is missing.
+    phase : str, optional
+        Name of the progress phases (default ``"robustness k/n"``).
 
     Returns
     -------
@@ -85,7 +87,7 @@ def robustness(model: Model, controllers: Sequence[str] | None = None, *, sample
             m = m.with_overrides({f"controller.{p}": v for p, v in gains[c].items()})
         values, status = _run(m, rows, metric_names(model), workers, client, store,
                               {"entries": out["uncertainty"], "seed": seed},
-                              progress, f"robustness {k}/{len(names)} ({c})")
+                              progress, f"{phase or f'robustness {k}/{len(names)}'} ({c})")
         failed = int(np.sum(np.array(status) != 0))
         out["controllers"][c] = {
             "gains": dict(m.controller.params), "failed": failed,
