@@ -16,12 +16,14 @@ from pathlib import Path
 
 import numba
 
+from exoarm._linkonly import customize as customize_linking
+
 _HERE = Path(__file__).parent
 # The files that define compiled kernels or the constants and tableaus they read; the
 # model layer (validation, error messages) is not among them, so editing it recompiles
 # nothing.
-_KERNEL_GLOBS = ("_jit.py", "_llvm.py", "_simd.py", "layout.py", "vec.py", "physics/*.py",
-                 "components/**/*.py", "simulation/*.py", "simulation/methods/*.py")
+_KERNEL_GLOBS = ("_jit.py", "_linkonly.py", "_llvm.py", "_simd.py", "layout.py", "vec.py",
+                 "physics/*.py", "components/**/*.py", "simulation/*.py", "simulation/methods/*.py")
 
 
 def kernel_files() -> list[str]:
@@ -45,9 +47,20 @@ _OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True, "_nrt": False,
             "fastmath": False}
 
 
-def _no_alias(flags):  # numba.core.compiler.Flags -> Flags
-    flags.noalias = True
-    return flags
+STANDALONE = dict(_OPTIONS)
+"""Options of the stand-alone copy of a kernel compiled for linking only and then
+called from Python (cached like any kernel)."""
+
+
+def _flags(py_func: Callable) -> Callable:
+    """The compiler hook of a kernel: ``noalias`` array arguments, and no wrappers when
+    it is compiled as a callee for linking only (:mod:`exoarm._linkonly`)."""
+
+    def customize(flags):  # numba.core.compiler.Flags -> Flags
+        flags.noalias = True
+        return customize_linking(flags, py_func)
+
+    return customize
 
 
 def _unliteral_calls(disp: numba.core.registry.CPUDispatcher) -> None:
@@ -75,7 +88,7 @@ def _kernel(func: Callable, *, inline: bool,
     disp = numba.njit(**{**_OPTIONS, "cache": cache}, forceinline=inline)(func)
     # Numba's own switch for LLVM ``noalias`` on array arguments (what it uses for
     # ufunc kernels) has no decorator option; the dispatcher's compiler hook sets it.
-    disp._compiler._customize_flags = _no_alias
+    disp._compiler._customize_flags = _flags(func)
     if not inline:
         _unliteral_calls(disp)
     return disp

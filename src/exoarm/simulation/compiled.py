@@ -19,7 +19,8 @@ from typing import Any
 import numba
 from numba.core.errors import TypingError
 
-from exoarm._jit import CACHE_DIR
+from exoarm._jit import CACHE_DIR, STANDALONE
+from exoarm._linkonly import linking_only
 from exoarm.errors import ModelError
 from exoarm.progress import discount
 
@@ -81,7 +82,8 @@ def prepare(dispatcher: Any, args: tuple, what: str) -> float:
         about = _known().get(what, _DEFAULT_SECONDS.get(what, 20.0))
         print(f"exoarm: compiling the {what} kernels for these components "
               f"(first run only, about {about:.0f} s)", file=sys.stderr, flush=True)
-    dispatcher.compile(sig)
+    with linking_only(dispatcher.py_func, STANDALONE):
+        dispatcher.compile(sig)
     seconds = time.perf_counter() - t0
     discount(seconds)  # not work: the running phases' time left leaves it out
     if not _compiled[0]:  # later compilations reuse what the first one built: shorter
