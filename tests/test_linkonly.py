@@ -1,6 +1,7 @@
 """A kernel whose callees are compiled for linking only (exoarm._linkonly) computes what
 plain Python computes, bit for bit; its callees get no machine code of their own, still
-run when called from Python, and the kernel is cached and loads in a new process.
+run when called from Python, and the kernel is cached and loads in a new process (in
+``prepare``, before the run it is prepared for).
 
 The toy kernels use only +, -, * and / (rounded alike by IEEE 754 in Python and in the
 compiled code), so plain Python is the independent reference."""
@@ -95,8 +96,9 @@ out = np.zeros_like(t.XS)
 ready = compiled.ready(t._kernel, (t.XS, out))
 compiled.quiet = True
 compiled.prepare(t._kernel, (t.XS, out), "test")
+loaded = len(t._kernel.overloads) == 1  # prepare loads a cached kernel, not the run
 t._kernel(t.XS, out)
-print(json.dumps({{"ready": ready, "out": out.tolist()}}))
+print(json.dumps({{"ready": ready, "loaded": loaded, "out": out.tolist()}}))
 """
 
 
@@ -107,5 +109,6 @@ def test_the_kernel_is_cached_and_loads_in_a_new_process(tmp_path):
                                       capture_output=True, text=True).stdout)
             for _ in range(2)]
     assert [r["ready"] for r in runs] == [False, True]
+    assert [r["loaded"] for r in runs] == [True, True]
     expected = [_reference(x) for x in XS]
     assert runs[0]["out"] == expected and runs[1]["out"] == expected

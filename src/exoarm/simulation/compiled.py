@@ -24,9 +24,9 @@ from exoarm._linkonly import linking_only
 from exoarm.errors import ModelError
 from exoarm.progress import discount
 
-# Seconds on the 2-core machine the project is developed on, until measured here.
-_DEFAULT_SECONDS = {"single run": 20.0, "batch": 17.0, "one-run-per-thread": 15.0,
-                    "one-instant": 15.0, "output signals": 2.0, "ode": 5.0}
+# Rough seconds on the 2-core machine the project is developed on, until measured here.
+_DEFAULT_SECONDS = {"single run": 12.0, "batch": 10.0, "one-run-per-thread": 8.0,
+                    "one-instant": 8.0, "output signals": 1.0, "ode": 3.0}
 _TIMES = CACHE_DIR / "compile_seconds.json"
 _compiled = [False]  # whether this process has compiled a kernel yet
 quiet = False
@@ -76,7 +76,10 @@ def prepare(dispatcher: Any, args: tuple, what: str) -> float:
     """
     sig = tuple(numba.typeof(a) for a in args)
     t0 = time.perf_counter()
-    if _ready(dispatcher, sig):
+    if sig in dispatcher.overloads:
+        return time.perf_counter() - t0
+    if _ready(dispatcher, sig):  # in the disk cache: load it now, not in the timed run
+        dispatcher.compile(sig)
         return time.perf_counter() - t0
     if not quiet:
         about = _known().get(what, _DEFAULT_SECONDS.get(what, 20.0))
