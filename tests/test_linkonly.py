@@ -55,8 +55,11 @@ XS = np.linspace(-3.0, 3.0, 41)
 
 def _run() -> np.ndarray:
     out = np.zeros_like(XS)
-    compiled.quiet = True
-    compiled.prepare(_kernel, (XS, out), "test")
+    quiet, compiled.quiet = compiled.quiet, True
+    try:
+        compiled.prepare(_kernel, (XS, out), "test")
+    finally:
+        compiled.quiet = quiet
     _kernel(XS, out)
     return out
 
