@@ -47,11 +47,6 @@ _OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True, "_nrt": False,
             "fastmath": False}
 
 
-STANDALONE = dict(_OPTIONS)
-"""Options of the stand-alone copy of a kernel compiled for linking only and then
-called from Python (cached like any kernel)."""
-
-
 def _flags(py_func: Callable) -> Callable:
     """The compiler hook of a kernel: ``noalias`` array arguments, and no wrappers when
     it is compiled as a callee for linking only (:mod:`exoarm._linkonly`)."""

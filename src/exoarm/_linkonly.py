@@ -15,7 +15,7 @@ usual and contains all of them. The generated code, and so every result, is the 
 the same IR is linked into the kernel and optimized there, as before.
 
 A function compiled this way can still be called from Python later: the call compiles
-a stand-alone copy (with the same options) the first time.
+a stand-alone copy (with its dispatcher's options) the first time.
 
 This reaches into Numba's compiler (the version pinned in ``requirements.lock``);
 ``tests/test_linkonly.py`` checks that a kernel built this way gives the same bits.
@@ -59,10 +59,11 @@ def customize(flags: Any, py_func: Callable) -> Any:
 
 class _StandAlone:
     """The entry point of a function compiled for linking only: called from Python, it
-    compiles the function again as usual (once) and calls that."""
+    compiles the function again as usual (once, with its dispatcher's options) and calls
+    that."""
 
-    def __init__(self, module: str, qualname: str, options: dict) -> None:
-        self.module, self.qualname, self.options = module, qualname, options
+    def __init__(self, module: str, qualname: str) -> None:
+        self.module, self.qualname = module, qualname
         self._compiled: Any = None
 
     def __call__(self, *args: Any) -> Any:
@@ -74,8 +75,10 @@ class _StandAlone:
             obj: Any = importlib.import_module(self.module)
             for part in self.qualname.split("."):
                 obj = getattr(obj, part)
-            py_func = getattr(obj, "py_func", obj)
-            self._compiled = numba.njit(**self.options)(py_func)
+            cache = not isinstance(getattr(obj, "_cache", None), (caching.NullCache, type(None)))
+            options = {k: v for k, v in getattr(obj, "targetoptions", {}).items()
+                       if k != "nopython"}  # njit's own
+            self._compiled = numba.njit(cache=cache, **options)(getattr(obj, "py_func", obj))
         return self._compiled(*args)
 
 
@@ -86,8 +89,7 @@ def _get_executable(self: Any, library: Any, fndesc: Any, env: Any) -> Any:
     if _top() is None or _key(fndesc.modname, fndesc.qualname) == _top():
         return _ORIGINAL["get_executable"](self, library, fndesc, env)
     setattr(library, _MARK, True)
-    options = getattr(_state, "options", {})
-    return _StandAlone(fndesc.modname, fndesc.qualname, options)
+    return _StandAlone(fndesc.modname, fndesc.qualname)
 
 
 def _finalize_final_module(self: Any) -> None:
@@ -160,21 +162,18 @@ def _install() -> None:
 
 
 @contextlib.contextmanager
-def linking_only(py_func: Callable, options: dict | None = None) -> Iterator[None]:
+def linking_only(py_func: Callable) -> Iterator[None]:
     """Compile what ``py_func`` calls for linking only, while the block runs.
 
     Parameters
     ----------
     py_func : callable
         The Python function of the kernel about to be compiled; it alone is emitted.
-    options : dict, optional
-        The ``numba.njit`` options a callee gets when it is later called from Python.
     """
     _install()
-    previous = (_top(), getattr(_state, "options", None))
+    previous = _top()
     _state.top = _key(py_func.__module__, py_func.__qualname__)
-    _state.options = options or {}
     try:
         yield
     finally:
-        _state.top, _state.options = previous
+        _state.top = previous

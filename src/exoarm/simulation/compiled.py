@@ -19,7 +19,7 @@ from typing import Any
 import numba
 from numba.core.errors import TypingError
 
-from exoarm._jit import CACHE_DIR, STANDALONE
+from exoarm._jit import CACHE_DIR
 from exoarm._linkonly import linking_only
 from exoarm.errors import ModelError
 from exoarm.progress import discount
@@ -50,16 +50,19 @@ def _remember(what: str, seconds: float) -> None:
         pass
 
 
-def _ready(dispatcher: Any, sig: tuple) -> bool:
-    """Whether the kernel for sig is compiled in this process or in the disk cache."""
-    if sig in dispatcher.overloads:
-        return True
+def _on_disk(dispatcher: Any, sig: tuple) -> bool:
+    """Whether the kernel for sig is in the disk cache."""
     try:  # Numba's own lookup (Dispatcher.compile), without loading
         cache = dispatcher._cache
         key = cache._index_key(sig, dispatcher.targetctx.codegen())
         return key in cache._cache_file._load_index()
     except Exception:  # another Numba: say nothing rather than something wrong
         return True
+
+
+def _ready(dispatcher: Any, sig: tuple) -> bool:
+    """Whether the kernel for sig is compiled in this process or in the disk cache."""
+    return sig in dispatcher.overloads or _on_disk(dispatcher, sig)
 
 
 def prepare(dispatcher: Any, args: tuple, what: str) -> float:
@@ -78,14 +81,14 @@ def prepare(dispatcher: Any, args: tuple, what: str) -> float:
     t0 = time.perf_counter()
     if sig in dispatcher.overloads:
         return time.perf_counter() - t0
-    if _ready(dispatcher, sig):  # in the disk cache: load it now, not in the timed run
+    if _on_disk(dispatcher, sig):  # load it now, not in the timed run
         dispatcher.compile(sig)
         return time.perf_counter() - t0
     if not quiet:
         about = _known().get(what, _DEFAULT_SECONDS.get(what, 20.0))
         print(f"exoarm: compiling the {what} kernels for these components "
               f"(first run only, about {about:.0f} s)", file=sys.stderr, flush=True)
-    with linking_only(dispatcher.py_func, STANDALONE):
+    with linking_only(dispatcher.py_func):
         dispatcher.compile(sig)
     seconds = time.perf_counter() - t0
     discount(seconds)  # not work: the running phases' time left leaves it out
