@@ -10,13 +10,15 @@ that the next notice on this machine can say.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numba
+from numba.core.caching import NullCache
 from numba.core.errors import TypingError
 
 from exoarm._jit import CACHE_DIR
@@ -51,7 +53,10 @@ def _remember(what: str, seconds: float) -> None:
 
 
 def _on_disk(dispatcher: Any, sig: tuple) -> bool:
-    """Whether the kernel for sig is in the disk cache."""
+    """Whether the kernel for sig is in the disk cache (never, for one that does not
+    cache)."""
+    if isinstance(getattr(dispatcher, "_cache", None), NullCache):
+        return False
     try:  # Numba's own lookup (Dispatcher.compile), without loading
         cache = dispatcher._cache
         key = cache._index_key(sig, dispatcher.targetctx.codegen())
@@ -63,6 +68,26 @@ def _on_disk(dispatcher: Any, sig: tuple) -> bool:
 def _ready(dispatcher: Any, sig: tuple) -> bool:
     """Whether the kernel for sig is compiled in this process or in the disk cache."""
     return sig in dispatcher.overloads or _on_disk(dispatcher, sig)
+
+
+@contextlib.contextmanager
+def _without_loop_vectorizer() -> Iterator[None]:
+    """LLVM's loop vectorizer off while a loop is compiled.
+
+    The loops of the physics run over a handful of joints and cuffs, with strided slots
+    (joint j's outputs ``JNT_OUT`` apart). Where the CPU has AVX-512, the vectorizer
+    turns such loops into masked gathers and scatters: on the paper's single run the
+    loop over the Jacobian columns alone took a quarter of the time. The lane kernels
+    are vectors already (:mod:`exoarm._simd`). No arithmetic changes (no reassociation
+    without fast-math), so every bit of a result is the same either way; only
+    exoarm's compilations are affected, not other Numba code of the process.
+    """
+    before = numba.core.config.LOOP_VECTORIZE  # Numba keeps a value set here
+    numba.core.config.LOOP_VECTORIZE = 0
+    try:
+        yield
+    finally:
+        numba.core.config.LOOP_VECTORIZE = before
 
 
 def prepare(dispatcher: Any, args: tuple, what: str) -> float:
@@ -88,7 +113,7 @@ def prepare(dispatcher: Any, args: tuple, what: str) -> float:
         about = _known().get(what, _DEFAULT_SECONDS.get(what, 20.0))
         print(f"exoarm: compiling the {what} kernels for these components "
               f"(first run only, about {about:.0f} s)", file=sys.stderr, flush=True)
-    with linking_only(dispatcher.py_func):
+    with linking_only(dispatcher.py_func), _without_loop_vectorizer():
         dispatcher.compile(sig)
     seconds = time.perf_counter() - t0
     discount(seconds)  # not work: the running phases' time left leaves it out

@@ -1,0 +1,67 @@
+"""Kernels compiled by ``prepare`` get no loop vectorization: a loop over strided slots,
+as the physics writes them (joint j's outputs a stride apart), stays scalar code instead
+of masked gathers and scatters, and computes what plain Python computes, bit for bit
+(only + and *, rounded alike by IEEE 754 in Python and in compiled code)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numba
+import numpy as np
+import pytest
+
+from exoarm.simulation import compiled
+
+
+def _strided(w, n, f):
+    for j in range(n):
+        o = 3 + 7 * j
+        w[o] = w[o] + f * w[o + 1]
+        w[o + 2] = w[o + 2] + f * w[o + 3]
+    return w[3]
+
+
+def _asm(dispatcher) -> str:
+    return "\n".join(dispatcher.inspect_asm().values())
+
+
+def _avx512() -> bool:
+    try:
+        return "avx512f" in Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return False
+
+
+def _reference(w: np.ndarray, n: int, f: float) -> np.ndarray:
+    w = w.copy()
+    for j in range(n):
+        o = 3 + 7 * j
+        w[o] = w[o] + f * w[o + 1]
+        w[o + 2] = w[o + 2] + f * w[o + 3]
+    return w
+
+
+def test_prepare_compiles_strided_loops_without_gathers_and_keeps_the_bits():
+    kernel = numba.njit(_strided)
+    w0 = np.random.default_rng(1).normal(size=64)
+    w = w0.copy()
+    quiet, compiled.quiet = compiled.quiet, True
+    try:
+        compiled.prepare(kernel, (w, 7, 0.3), "test")
+    finally:
+        compiled.quiet = quiet
+    assert numba.config.LOOP_VECTORIZE  # restored for other Numba code
+    asm = _asm(kernel)
+    assert "vgather" not in asm and "vscatter" not in asm
+    kernel(w, 7, 0.3)
+    assert w.tobytes() == _reference(w0, 7, 0.3).tobytes()
+
+
+@pytest.mark.skipif(not _avx512(), reason="gathers are what the vectorizer makes with AVX-512")
+def test_numbas_default_makes_gathers_of_the_same_loop():
+    """The control: the same function compiled by Numba as it comes."""
+    plain = numba.njit(_strided)
+    plain(np.ones(64), 7, 0.3)
+    asm = _asm(plain)
+    assert "vgather" in asm or "vscatter" in asm
