@@ -321,8 +321,10 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", default="runs/reproduce", help="run folder")
     rep.add_argument("--model", default="paper2023", help=argparse.SUPPRESS)
     rep.add_argument("--study", choices=("short", "full", "quick", "none"), default="short",
-                     help="optimization study: short (30 x 30 grid, 2 seeds; the default), "
-                          "full (100 x 100 grid, 20 seeds), quick (test-sized), none")
+                     help="optimization study: short (30 x 30 grid, 2 seeds, the other "
+                          "optimizers under the first reading only; the default), full "
+                          "(100 x 100 grid, 20 seeds, every optimizer under every "
+                          "reading), quick (test-sized), none")
     rep.add_argument("--workers", type=int, default=None, help="threads (default all cores)")
     rep.add_argument("--quiet", action="store_true",
                      help="no progress or compile notices on stderr")

@@ -6,6 +6,7 @@ import numpy as np
 
 import exoarm
 from exoarm.reports import optimization_study as study
+from exoarm.reports import reproduce
 from exoarm.simulation import simulate as sim
 
 
@@ -28,3 +29,18 @@ def test_repeated_gains_are_answered_without_simulating_again(paper, monkeypatch
     assert first[0] == first[2] == again[1] == direct.rms_eF[0, 3]
     assert first[1] == again[0] == direct.rms_eF[1, 3]
     assert first[0] != first[1]
+
+
+def test_the_short_study_runs_the_other_optimizers_under_the_first_reading_only(monkeypatch):
+    calls = []
+
+    def record(model, size, workers=None, *, with_baselines=True, progress=None, where=""):
+        calls.append((size.name, with_baselines))
+        return {}
+
+    monkeypatch.setattr(study, "study_reading", record)
+    readings = list(reproduce.READINGS)
+    assert len(readings) == 4
+    study.run_study("paper2023", readings, study.SHORT)
+    study.run_study("paper2023", readings, study.FULL)
+    assert calls == [("short", True)] + [("short", False)] * 3 + [("full", True)] * 4

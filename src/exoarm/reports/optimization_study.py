@@ -5,7 +5,8 @@ For each reading of the paper (issue #2's report), at one tolerance:
 - RMS(e_F4) on a dense grid over [1, 500]^2 of (H1, H2): its minimum, and the value and
   rank of the paper's (101, 343);
 - BCMO with the paper's settings (NP 50, MaxGen 10) over several seeds;
-- at the same budget, SciPy's differential evolution, CMA-ES and random search;
+- at the same budget, SciPy's differential evolution, CMA-ES and random search
+  (under every reading in the full study, under the first in the short one);
 - whether BCMO lands at (101, 343), and whether (101, 343) is the grid optimum.
 
 Simulations run through :func:`exoarm.simulate_batch` (all cores); the seeds of a method
@@ -46,6 +47,7 @@ class StudySize:
     np_: int             # BCMO population
     generations: int     # BCMO MaxGen
     T: float | None      # override of scenario.T (None: the paper's 20 s)
+    baselines_everywhere: bool = True  # False: the other methods under the first reading only
 
     @property
     def budget(self) -> int:
@@ -54,7 +56,8 @@ class StudySize:
 
 
 FULL = StudySize("full", grid=100, seeds=20, np_=50, generations=10, T=None)
-SHORT = StudySize("short", grid=30, seeds=2, np_=50, generations=10, T=None)
+SHORT = StudySize("short", grid=30, seeds=2, np_=50, generations=10, T=None,
+                  baselines_everywhere=False)
 QUICK = StudySize("quick", grid=12, seeds=20, np_=6, generations=2, T=2.0)
 SIZES = {"full": FULL, "short": SHORT, "quick": QUICK}
 # converged for the objective: at 200 random gain pairs per reading RMS(e_F4) is within
@@ -94,11 +97,12 @@ def _stats(results: list[Any]) -> dict[str, Any]:
 
 
 def study_reading(model: Model, size: StudySize, workers: int | None = None, *,
-                  progress: Progress = QUIET, where: str = "") -> dict[str, Any]:
+                  with_baselines: bool = True, progress: Progress = QUIET,
+                  where: str = "") -> dict[str, Any]:
     """The whole study for one model (one reading); ``where`` names it in the progress
-    phases ("3/4 (as printed)")."""
+    phases ("3/4 (as printed)"); ``with_baselines=False`` runs BCMO alone."""
     evaluate = objective_batch(model, workers)
-    require_rows(size.grid ** 2 + 1 + 4 * size.seeds * size.budget,
+    require_rows(size.grid ** 2 + 1 + (4 if with_baselines else 1) * size.seeds * size.budget,
                  f"study {size.name!r} (grid {size.grid} x {size.grid}, {size.seeds} seeds)")
     t0 = time.perf_counter()
     g = np.linspace(BOX[0][0], BOX[0][1], size.grid)
@@ -119,6 +123,8 @@ def study_reading(model: Model, size: StudySize, workers: int | None = None, *,
         "CMA-ES": lambda f, s: baselines.cma_es(f, BOX, size.budget, s),
         "random search": lambda f, s: baselines.random_search(f, BOX, size.budget, s),
     }
+    if not with_baselines:
+        methods = {"BCMO": methods["BCMO"]}
     t1 = time.perf_counter()
     # every seed of every method in lockstep: their batches pool into one
     jobs = [lambda f, s=s, fn=fn: fn(f, s) for fn in methods.values() for s in range(size.seeds)]
@@ -151,7 +157,8 @@ def run_study(model_name: str, readings: list[Any], size: StudySize,
             overrides["scenario.T"] = size.T
         model = load_model(model_name, overrides)
         res["readings"][rd.key] = {"label": rd.label, **study_reading(
-            model, size, workers, progress=progress,
+            model, size, workers, with_baselines=size.baselines_everywhere or k == 1,
+            progress=progress,
             where=f"{k}/{len(readings)} ({rd.key})")}
     return res
 

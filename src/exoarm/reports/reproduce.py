@@ -398,7 +398,11 @@ def _study_section(study: dict[str, Any] | None) -> list[str]:
         f"over [1, 500]^2, BCMO with NP = {size['np_']}, MaxGen = {size['generations']}, "
         f"and at the same budget SciPy's differential evolution (population 25 d, "
         "best1bin), CMA-ES (`cma`, population 10, sigma 0.3 of the box) and random "
-        f"search, {size['seeds']} seeds each (0..{size['seeds'] - 1}); horizon {horizon}; "
+        f"search, {size['seeds']} seeds each (0..{size['seeds'] - 1})"
+        + ("" if size.get("baselines_everywhere", True) else
+           ", the three other methods under the first reading only (`--study full` runs "
+           "them under every reading)")
+        + f"; horizon {horizon}; "
         f"RelTol {tol['solver.rtol']:g}, AbsTol {tol['solver.atol']:g}. Rank is the place "
         "of (101, 343) among all grid values (1 = best). Figures: `landscape_<reading>.png` "
         "(grid, BCMO best points, the paper's point); numbers: `study.json`.",
