@@ -65,3 +65,19 @@ def test_numbas_default_makes_gathers_of_the_same_loop():
     plain(np.ones(64), 7, 0.3)
     asm = _asm(plain)
     assert "vgather" in asm or "vscatter" in asm
+
+
+def test_the_notice_scales_its_estimate_by_the_machines_speed_now(tmp_path, monkeypatch):
+    monkeypatch.setattr(compiled, "_TIMES", tmp_path / "compile_seconds.json")
+    then = compiled._PROBE_THERE
+    default = compiled._DEFAULT_SECONDS["single run"]
+    assert compiled.estimate("single run", then) == pytest.approx(default)
+    assert compiled.estimate("single run", 0.25 * then) == pytest.approx(0.25 * default)
+    # a measurement of this machine replaces the default, scaled by its own probe
+    compiled._remember("single run", 30.0, 0.02)
+    assert compiled.estimate("single run", 0.01) == pytest.approx(15.0)
+    assert compiled.estimate("batch", then) == pytest.approx(compiled._DEFAULT_SECONDS["batch"])
+    # an older file's bare seconds (no probe beside them) are not used
+    compiled._TIMES.write_text('{"single run": 11.4}')
+    assert compiled.estimate("single run", then) == pytest.approx(default)
+

@@ -4,8 +4,9 @@ The first run of a combination of components compiles its kernels (tens of secon
 later runs load them from the on-disk cache (:mod:`exoarm._jit`). :func:`prepare`
 compiles or loads the kernel for the given arguments before the run is timed, so that a
 result's ``wall_time`` is the simulation's alone, and prints one line to stderr before
-a compilation starts. How long a compilation took is remembered in the cache folder, so
-that the next notice on this machine can say.
+a compilation starts. How long a compilation took is remembered in the cache folder,
+beside how fast a fixed piece of Python ran just before it (:func:`_probe`), so that
+the next notice on this machine can say, scaled to how fast the machine is that day.
 """
 
 from __future__ import annotations
@@ -26,30 +27,63 @@ from exoarm._linkonly import linking_only
 from exoarm.errors import ModelError
 from exoarm.progress import discount
 
-# Rough seconds on the 2-core machine the project is developed on, until measured here.
-_DEFAULT_SECONDS = {"single run": 12.0, "batch": 10.0, "one-run-per-thread": 8.0,
-                    "one-instant": 8.0, "output signals": 1.0, "ode": 3.0}
+# Seconds each kind of compilation took on the 2-core machine the project is developed
+# on, with _probe() taking _PROBE_THERE seconds on it at the time (2026-12-16).
+_DEFAULT_SECONDS = {"single run": 53.0, "batch": 50.0, "one-run-per-thread": 60.0,
+                    "one-instant": 40.0, "output signals": 6.5, "ode": 12.0}
+_PROBE_THERE = 0.0158  # 15 to 17 ms that day
 _TIMES = CACHE_DIR / "compile_seconds.json"
 _compiled = [False]  # whether this process has compiled a kernel yet
 quiet = False
 """Set True to suppress the notices (tests, and callers with their own progress)."""
 
 
-def _known() -> dict[str, float]:
+def _probe() -> float:
+    """Seconds this machine takes now for a fixed piece of pure-Python work (dictionary
+    and string operations, as a compiler's typing does), the best of five.
+
+    Compiling is Python-bound, so a compilation takes about this many probes wherever
+    and whenever it runs; the machine this project is measured on drifts by a factor
+    of five from one day to the next.
+    """
+    best = float("inf")
+    for _ in range(5):
+        t0 = time.perf_counter()
+        d: dict[str, int] = {}
+        for i in range(20_000):
+            k = f"v{i % 997}"
+            d[k] = d.get(k, 0) + len(k)
+        sorted(d.items())
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def _known() -> dict[str, list[float]]:
+    """Kind -> [seconds, probe then] of this machine's last measured compilations."""
     try:
-        return json.loads(_TIMES.read_text())
+        data = json.loads(_TIMES.read_text())
     except (OSError, ValueError):
         return {}
+    return {k: v for k, v in data.items()
+            if isinstance(v, list) and len(v) == 2 and min(v) > 0}
 
 
-def _remember(what: str, seconds: float) -> None:
+def _remember(what: str, seconds: float, probe: float) -> None:
     try:
         data = _known()
-        data[what] = round(seconds, 1)
+        data[what] = [round(seconds, 1), probe]
         _TIMES.parent.mkdir(parents=True, exist_ok=True)
         _TIMES.write_text(json.dumps(data))
     except OSError:
         pass
+
+
+def estimate(what: str, probe: float) -> float:
+    """Seconds a compilation of kind ``what`` should take now, the probe taking ``probe``
+    seconds: this machine's last one if measured, else the development machine's, each
+    scaled by how fast the probe runs now against then."""
+    seconds, then = _known().get(what) or [_DEFAULT_SECONDS.get(what, 50.0), _PROBE_THERE]
+    return seconds * probe / then
 
 
 def _on_disk(dispatcher: Any, sig: tuple) -> bool:
@@ -109,16 +143,17 @@ def prepare(dispatcher: Any, args: tuple, what: str) -> float:
     if _on_disk(dispatcher, sig):  # load it now, not in the timed run
         dispatcher.compile(sig)
         return time.perf_counter() - t0
+    probe = _probe()
     if not quiet:
-        about = _known().get(what, _DEFAULT_SECONDS.get(what, 20.0))
         print(f"exoarm: compiling the {what} kernels for these components "
-              f"(first run only, about {about:.0f} s)", file=sys.stderr, flush=True)
+              f"(first run only, about {estimate(what, probe):.0f} s)", file=sys.stderr,
+              flush=True)
     with linking_only(dispatcher.py_func), _without_loop_vectorizer():
         dispatcher.compile(sig)
     seconds = time.perf_counter() - t0
     discount(seconds)  # not work: the running phases' time left leaves it out
     if not _compiled[0]:  # later compilations reuse what the first one built: shorter
-        _remember(what, seconds)
+        _remember(what, seconds, probe)
     _compiled[0] = True
     if not quiet:
         print(f"exoarm: compiled in {seconds:.1f} s (cached for later runs)", file=sys.stderr,
