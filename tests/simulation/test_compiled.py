@@ -42,16 +42,17 @@ def _reference(w: np.ndarray, n: int, f: float) -> np.ndarray:
     return w
 
 
-def test_prepare_compiles_strided_loops_without_gathers_and_keeps_the_bits():
+def test_prepare_compiles_strided_loops_without_gathers_and_keeps_the_bits(tmp_path,
+                                                                           monkeypatch):
+    monkeypatch.setattr(compiled, "_TIMES", tmp_path / "compile_seconds.json")
+    monkeypatch.setattr(compiled, "_compiled", [True])  # remember nothing of this one
+    monkeypatch.setattr(compiled, "quiet", True)
     kernel = numba.njit(_strided)
     w0 = np.random.default_rng(1).normal(size=64)
     w = w0.copy()
-    quiet, compiled.quiet = compiled.quiet, True
-    try:
-        compiled.prepare(kernel, (w, 7, 0.3), "test")
-    finally:
-        compiled.quiet = quiet
-    assert numba.config.LOOP_VECTORIZE  # restored for other Numba code
+    before = numba.config.LOOP_VECTORIZE
+    compiled.prepare(kernel, (w, 7, 0.3), "test")
+    assert numba.config.LOOP_VECTORIZE == before  # restored for other Numba code
     asm = _asm(kernel)
     assert "vgather" not in asm and "vscatter" not in asm
     kernel(w, 7, 0.3)
@@ -77,7 +78,8 @@ def test_the_notice_scales_its_estimate_by_the_machines_speed_now(tmp_path, monk
     compiled._remember("single run", 30.0, 0.02)
     assert compiled.estimate("single run", 0.01) == pytest.approx(15.0)
     assert compiled.estimate("batch", then) == pytest.approx(compiled._DEFAULT_SECONDS["batch"])
-    # an older file's bare seconds (no probe beside them) are not used
-    compiled._TIMES.write_text('{"single run": 11.4}')
-    assert compiled.estimate("single run", then) == pytest.approx(default)
+    # an older file's bare seconds (no probe beside them), or a damaged one, are not used
+    for text in ('{"single run": 11.4}', '{"single run": [null, 1]}', '[1, 2]', '{'):
+        compiled._TIMES.write_text(text)
+        assert compiled.estimate("single run", then) == pytest.approx(default)
 

@@ -20,6 +20,7 @@ from typing import Any
 
 import numba
 from numba.core.caching import NullCache
+from numba.core.compiler_lock import global_compiler_lock
 from numba.core.errors import TypingError
 
 from exoarm._jit import CACHE_DIR
@@ -64,8 +65,10 @@ def _known() -> dict[str, list[float]]:
         data = json.loads(_TIMES.read_text())
     except (OSError, ValueError):
         return {}
-    return {k: v for k, v in data.items()
-            if isinstance(v, list) and len(v) == 2 and min(v) > 0}
+    if not isinstance(data, dict):
+        return {}
+    return {k: v for k, v in data.items() if isinstance(v, list) and len(v) == 2
+            and all(isinstance(x, (int, float)) and x > 0 for x in v)}
 
 
 def _remember(what: str, seconds: float, probe: float) -> None:
@@ -113,15 +116,22 @@ def _without_loop_vectorizer() -> Iterator[None]:
     turns such loops into masked gathers and scatters: on the paper's single run the
     loop over the Jacobian columns alone took a quarter of the time. The lane kernels
     are vectors already (:mod:`exoarm._simd`). No arithmetic changes (no reassociation
-    without fast-math), so every bit of a result is the same either way; only
-    exoarm's compilations are affected, not other Numba code of the process.
+    without fast-math), so every bit of a result is the same either way.
+
+    The switch is Numba's setting, held under Numba's compiler lock, so that another
+    thread's compilation neither sees it nor changes it meanwhile. Numba keeps a value
+    set in its config module unless a ``NUMBA_*`` environment variable changes during
+    the compilation; with ``NUMBA_OPT=max`` its first, cheap pass vectorizes loops all
+    the same. A callee already compiled in this process before the loop (called from
+    Python first) is linked in as it was compiled.
     """
-    before = numba.core.config.LOOP_VECTORIZE  # Numba keeps a value set here
-    numba.core.config.LOOP_VECTORIZE = 0
-    try:
-        yield
-    finally:
-        numba.core.config.LOOP_VECTORIZE = before
+    with global_compiler_lock:
+        before = numba.core.config.LOOP_VECTORIZE
+        numba.core.config.LOOP_VECTORIZE = 0
+        try:
+            yield
+        finally:
+            numba.core.config.LOOP_VECTORIZE = before
 
 
 def prepare(dispatcher: Any, args: tuple, what: str) -> float:
@@ -144,6 +154,7 @@ def prepare(dispatcher: Any, args: tuple, what: str) -> float:
         dispatcher.compile(sig)
         return time.perf_counter() - t0
     probe = _probe()
+    t0 = time.perf_counter()  # the compilation's seconds, not the probe's
     if not quiet:
         print(f"exoarm: compiling the {what} kernels for these components "
               f"(first run only, about {estimate(what, probe):.0f} s)", file=sys.stderr,
