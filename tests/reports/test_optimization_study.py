@@ -44,3 +44,27 @@ def test_the_short_study_runs_the_other_optimizers_under_the_first_reading_only(
     study.run_study("paper2023", readings, study.SHORT)
     study.run_study("paper2023", readings, study.FULL)
     assert calls == [("short", True)] + [("short", False)] * 3 + [("full", True)] * 4
+
+
+def test_a_reading_with_bcmo_alone_is_reported():
+    class Run:
+        def __init__(self, x, fun):
+            self.x, self.fun, self.nfev = np.array(x), fun, 550
+
+    def reading(label, methods):
+        return {"label": label, "grid_min": 0.57, "grid_argmin": [500.0, 53.0],
+                "at_paper_point": 0.61, "paper_point_rank": 567, "grid_size": 900,
+                "methods": {m: study._stats([Run([475, 62], 0.576), Run([99, 350], 0.58)])
+                            for m in methods}}
+
+    everything = ("BCMO", "differential evolution", "CMA-ES", "random search")
+    data = {"size": {"seeds": 2, "np_": 50, "generations": 10}, "near": 25.0,
+            "readings": {"printed": reading("as printed", everything),
+                         "inplane": reading("in-plane", ("BCMO",))}}
+    lines = study.study_table(data)
+    rows = [line for line in lines if line.startswith("|")][2:]
+    cells = [[c.strip() for c in row.strip("|").split("|")] for row in rows]
+    assert [c[3] for c in cells] == [*everything, "BCMO"]
+    assert [c[0] for c in cells] == ["as printed", "", "", "", "in-plane"]
+    assert rows[4].startswith("| in-plane | 0.5700 N at (500, 53)")
+    assert "1 of 2 seeds land within ±25" in lines[-1]  # (99, 350) is near (101, 343)

@@ -135,8 +135,9 @@ def reproduce(out: str | Path, *, model: str = "paper2023", study: str = "short"
     study : {"short", "full", "quick", "none"}
         Size of the optimization study (:mod:`exoarm.reports.optimization_study`):
         ``full`` a 100 x 100 grid and 20 seeds of each method at the paper's settings
-        (550 evaluations), ``short`` a 30 x 30 grid and 2 seeds, ``quick`` a
-        test-sized variant (T = 2 s).
+        (550 evaluations), ``short`` a 30 x 30 grid and 2 seeds, differential
+        evolution, CMA-ES and random search under the first reading (as printed)
+        only, ``quick`` a test-sized variant (T = 2 s).
     workers : int, optional
         Threads for the study's batches (default all cores).
     progress : Progress, optional
@@ -391,6 +392,7 @@ def _study_section(study: dict[str, Any] | None) -> list[str]:
     size = study["size"]
     tol = study["tolerance"]
     horizon = "20 s" if size["T"] is None else f"{size['T']:g} s (test-sized)"
+    first = next(iter(study["readings"].values()))["label"]
     return [
         "## Is the paper's optimum real? (optimization study)",
         "",
@@ -400,8 +402,8 @@ def _study_section(study: dict[str, Any] | None) -> list[str]:
         "best1bin), CMA-ES (`cma`, population 10, sigma 0.3 of the box) and random "
         f"search, {size['seeds']} seeds each (0..{size['seeds'] - 1})"
         + ("" if size.get("baselines_everywhere", True) else
-           ", the three other methods under the first reading only (`--study full` runs "
-           "them under every reading)")
+           f"; the three other methods only under the reading *{first}* (`--study full` "
+           "runs them under every reading)")
         + f"; horizon {horizon}; "
         f"RelTol {tol['solver.rtol']:g}, AbsTol {tol['solver.atol']:g}. Rank is the place "
         "of (101, 343) among all grid values (1 = best). Figures: `landscape_<reading>.png` "
