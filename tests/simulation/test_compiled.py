@@ -83,3 +83,25 @@ def test_the_notice_scales_its_estimate_by_the_machines_speed_now(tmp_path, monk
         compiled._TIMES.write_text(text)
         assert compiled.estimate("single run", then) == pytest.approx(default)
 
+
+
+def test_a_later_compilation_in_a_process_is_estimated_apart(tmp_path, monkeypatch):
+    monkeypatch.setattr(compiled, "_TIMES", tmp_path / "compile_seconds.json")
+    later = "single run" + compiled._LATER
+    compiled._remember("single run", 50.0, 0.02)
+    # not measured yet: a share of the first one's time
+    assert compiled.estimate(later, 0.02) == pytest.approx(compiled._LATER_SHARE * 50.0)
+    compiled._remember(later, 20.0, 0.01)
+    assert compiled.estimate(later, 0.02) == pytest.approx(40.0)
+    assert compiled.estimate("single run", 0.02) == pytest.approx(50.0)
+
+
+def test_prepare_remembers_each_compilation_under_its_kind(tmp_path, monkeypatch):
+    monkeypatch.setattr(compiled, "_TIMES", tmp_path / "compile_seconds.json")
+    monkeypatch.setattr(compiled, "_compiled", [False])
+    monkeypatch.setattr(compiled, "quiet", True)
+    for n in (3, 4):  # two kernels: the process's first compilation, then a later one
+        compiled.prepare(numba.njit(_strided), (np.ones(64), n, 0.5), "toy")
+    known = compiled._known()
+    assert set(known) == {"toy", "toy" + compiled._LATER}
+    assert all(seconds > 0 and probe > 0 for seconds, probe in known.values())

@@ -81,11 +81,23 @@ def _remember(what: str, seconds: float, probe: float) -> None:
         pass
 
 
+_LATER = ", after another"  # a compilation after the process's first reuses its callees
+_LATER_SHARE = 0.6  # of the first one's time, until measured (29 to 42 s after 55 to 65 s)
+
+
 def estimate(what: str, probe: float) -> float:
     """Seconds a compilation of kind ``what`` should take now, the probe taking ``probe``
     seconds: this machine's last one if measured, else the development machine's, each
-    scaled by how fast the probe runs now against then."""
-    seconds, then = _known().get(what) or [_DEFAULT_SECONDS.get(what, 50.0), _PROBE_THERE]
+    scaled by how fast the probe runs now against then. ``what`` ending in ``_LATER``
+    is one after another compilation in the same process (it reuses that one's
+    callees, so it takes less)."""
+    first = what.removesuffix(_LATER)
+    known = _known().get(what)
+    if known is None:
+        share = _LATER_SHARE if what != first else 1.0
+        base = _known().get(first) or [_DEFAULT_SECONDS.get(first, 50.0), _PROBE_THERE]
+        known = [share * base[0], base[1]]
+    seconds, then = known
     return seconds * probe / then
 
 
@@ -154,17 +166,17 @@ def prepare(dispatcher: Any, args: tuple, what: str) -> float:
         dispatcher.compile(sig)
         return time.perf_counter() - t0
     probe = _probe()
+    kind = what + (_LATER if _compiled[0] else "")
     t0 = time.perf_counter()  # the compilation's seconds, not the probe's
     if not quiet:
         print(f"exoarm: compiling the {what} kernels for these components "
-              f"(first run only, about {estimate(what, probe):.0f} s)", file=sys.stderr,
+              f"(first run only, about {estimate(kind, probe):.0f} s)", file=sys.stderr,
               flush=True)
     with linking_only(dispatcher.py_func), _without_loop_vectorizer():
         dispatcher.compile(sig)
     seconds = time.perf_counter() - t0
     discount(seconds)  # not work: the running phases' time left leaves it out
-    if not _compiled[0]:  # later compilations reuse what the first one built: shorter
-        _remember(what, seconds, probe)
+    _remember(kind, seconds, probe)
     _compiled[0] = True
     if not quiet:
         print(f"exoarm: compiled in {seconds:.1f} s (cached for later runs)", file=sys.stderr,
