@@ -102,7 +102,17 @@ def study_reading(model: Model, size: StudySize, workers: int | None = None, *,
     """The whole study for one model (one reading); ``where`` names it in the progress
     phases ("3/4 (as printed)"); ``with_baselines=False`` runs BCMO alone."""
     evaluate = objective_batch(model, workers)
-    require_rows(size.grid ** 2 + 1 + (4 if with_baselines else 1) * size.seeds * size.budget,
+    methods: dict[str, Callable[[Callable, int], Any]] = {
+        "BCMO": lambda f, s: run(BCMO(BOX, np_=size.np_, generations=size.generations,
+                                      seed=s), f),
+        "differential evolution": lambda f, s: baselines.differential_evolution(
+            f, BOX, size.budget, s),
+        "CMA-ES": lambda f, s: baselines.cma_es(f, BOX, size.budget, s),
+        "random search": lambda f, s: baselines.random_search(f, BOX, size.budget, s),
+    }
+    if not with_baselines:
+        methods = {"BCMO": methods["BCMO"]}
+    require_rows(size.grid ** 2 + 1 + len(methods) * size.seeds * size.budget,
                  f"study {size.name!r} (grid {size.grid} x {size.grid}, {size.seeds} seeds)")
     t0 = time.perf_counter()
     g = np.linspace(BOX[0][0], BOX[0][1], size.grid)
@@ -115,16 +125,6 @@ def study_reading(model: Model, size: StudySize, workers: int | None = None, *,
     i, j = np.unravel_index(np.nanargmin(np.where(np.isfinite(grid), grid, np.nan)),
                             grid.shape)
     t_grid = time.perf_counter() - t0
-    methods: dict[str, Callable[[Callable, int], Any]] = {
-        "BCMO": lambda f, s: run(BCMO(BOX, np_=size.np_, generations=size.generations,
-                                      seed=s), f),
-        "differential evolution": lambda f, s: baselines.differential_evolution(
-            f, BOX, size.budget, s),
-        "CMA-ES": lambda f, s: baselines.cma_es(f, BOX, size.budget, s),
-        "random search": lambda f, s: baselines.random_search(f, BOX, size.budget, s),
-    }
-    if not with_baselines:
-        methods = {"BCMO": methods["BCMO"]}
     t1 = time.perf_counter()
     # every seed of every method in lockstep: their batches pool into one
     jobs = [lambda f, s=s, fn=fn: fn(f, s) for fn in methods.values() for s in range(size.seeds)]
