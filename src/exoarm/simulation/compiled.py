@@ -92,12 +92,13 @@ def estimate(what: str, probe: float) -> float:
     is one after another compilation in the same process (it reuses that one's
     callees, so it takes less)."""
     first = what.removesuffix(_LATER)
-    known = _known().get(what)
-    if known is None:
+    known = _known()
+    if what in known:
+        seconds, then = known[what]
+    else:
         share = _LATER_SHARE if what != first else 1.0
-        base = _known().get(first) or [_DEFAULT_SECONDS.get(first, 50.0), _PROBE_THERE]
-        known = [share * base[0], base[1]]
-    seconds, then = known
+        base, then = known.get(first) or [_DEFAULT_SECONDS.get(first, 50.0), _PROBE_THERE]
+        seconds = share * base
     return seconds * probe / then
 
 
