@@ -193,6 +193,7 @@ _W, W_SIZE = _offsets([
     ("C", MAX_JOINTS),                  # Coriolis/centrifugal vector, N m
     ("G", MAX_JOINTS),                  # gravity vector, N m
     ("S", 6 * MAX_JOINTS),              # axis angular velocities, origin velocities
+    ("J", 3 * MAX_JOINTS),              # one point's position-Jacobian columns, m/rad
     ("CS", 2 * MAX_JOINTS),             # cos, sin of the joint angles
     ("INTENT", 2 * MAX_JOINTS),         # wearer's intended angle (rad) and speed (rad/s)
     ("CUFF", 4 * MAX_CUFFS),            # per cuff: F_H, F_ds, F_ms, e_F (N)
@@ -201,7 +202,7 @@ _W, W_SIZE = _offsets([
 ])
 W_R, W_O, W_M, W_C, W_G = _W["R"], _W["O"], _W["M"], _W["C"], _W["G"]
 W_S, W_CS, W_INTENT, W_CUFF, W_JNT = _W["S"], _W["CS"], _W["INTENT"], _W["CUFF"], _W["JNT"]
-W_MEAS = _W["MEAS"]
+W_MEAS, W_J = _W["MEAS"], _W["J"]
 
 
 class CuffOut(IntEnum):

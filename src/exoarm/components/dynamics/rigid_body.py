@@ -23,6 +23,7 @@ from exoarm.layout import (
     MOTOR_INERTIA,
     W_C,
     W_G,
+    W_J,
     W_M,
     W_S,
     Mass,
@@ -66,6 +67,12 @@ def _axis_velocities(y: np.ndarray, w: np.ndarray, n: int) -> None:
         wz = wz + ld(y, n + j) * zz
 
 
+@jit
+def _column(w: np.ndarray, j: int) -> tuple:
+    """Column j of the current point's position Jacobian (m/rad), as stored in W_J."""
+    return ld(w, W_J + 3 * j), ld(w, W_J + 3 * j + 1), ld(w, W_J + 3 * j + 2)
+
+
 @arm_dynamics("rigid-body")
 def terms(sys, p: np.ndarray, y: np.ndarray, w: np.ndarray, level: int) -> None:
     """The Lagrangian of the chain's point masses and diagonal inertias: link frames and
@@ -103,14 +110,17 @@ def terms(sys, p: np.ndarray, y: np.ndarray, w: np.ndarray, level: int) -> None:
         m = ld(p, base + Mass.MASS)
         px, py, pz = point_on_link(w, k, ld(p, base + Mass.X), ld(p, base + Mass.Y),
                                    ld(p, base + Mass.Z))
-        for i in range(k):
+        for i in range(k):  # the point's Jacobian columns, computed once
             cx, cy, cz = jacobian_column(w, i, px, py, pz)
+            st(w, W_J + 3 * i, cx)
+            st(w, W_J + 3 * i + 1, cy)
+            st(w, W_J + 3 * i + 2, cz)
             st(w, W_G + i, ld(w, W_G + i) - m * (cx * gx + cy * gy + cz * gz))
         if not full:
             continue
         vx = vy = vz = zero
         for j in range(k):
-            cx, cy, cz = jacobian_column(w, j, px, py, pz)
+            cx, cy, cz = _column(w, j)
             vx = vx + ld(y, n + j) * cx
             vy = vy + ld(y, n + j) * cy
             vz = vz + ld(y, n + j) * cz
@@ -126,10 +136,10 @@ def terms(sys, p: np.ndarray, y: np.ndarray, w: np.ndarray, level: int) -> None:
             ay = ay + ld(y, n + j) * (t1[1] + t2[1])
             az = az + ld(y, n + j) * (t1[2] + t2[2])
         for i in range(k):
-            cx, cy, cz = jacobian_column(w, i, px, py, pz)
+            cx, cy, cz = _column(w, i)
             st(w, W_C + i, ld(w, W_C + i) + m * (cx * ax + cy * ay + cz * az))
             for j in range(i, k):
-                dx, dy, dz = jacobian_column(w, j, px, py, pz)
+                dx, dy, dz = _column(w, j)
                 mij = m * (cx * dx + cy * dy + cz * dz)
                 st(w, W_M + MAX_JOINTS * i + j, ld(w, W_M + MAX_JOINTS * i + j) + mij)
                 if j != i:
