@@ -10,7 +10,8 @@ Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for bot
     thread in SIMD lanes; the force errors, then every metric), and the same with
     ``lanes=False`` (one run per thread);
 (c) the same single case through ``benchmarks/paper_numpy.py`` (NumPy + solve_ivp RK45,
-    t_eval on the 1 kHz grid);
+    t_eval on the 1 kHz grid), each run of it between runs of (a), so that the ratio
+    (c)/(a) sees the machine's drift in both;
 (d) the paper's optimization: BCMO, NP = 50, MaxGen = 10 (550 evaluations) over
     H1, H2 in [1, 500], objective RMS(e_F4), batches through ``simulate_batch``; a
     point BCMO visits again (it clips to the box, so corners recur) is not simulated
@@ -71,6 +72,23 @@ def _median(f, repeat: int) -> tuple[float, float]:
     return statistics.median(times), min(times)
 
 
+def _interleaved(base, case, rounds: int,
+                 per_round: int) -> tuple[float, float, float, float]:
+    """(median, min of base; median, min of case): ``rounds`` times one base call
+    then ``per_round`` case calls, so that both see the machine's drift alike (it moves
+    by tens of per cent within minutes on the development machine)."""
+    tb, tc = [], []
+    for _ in range(rounds):
+        tb.append(_median(base, 1)[0])
+        tc += [_median(case, 1)[0] for _ in range(per_round)]
+    return statistics.median(tb), min(tb), statistics.median(tc), min(tc)
+
+
+# The absolute targets were set on a day when (c) took this long (docs/performance.md,
+# 0.1.0); scaled by this run's (c), they are the same work in units of the baseline.
+C_WHEN_SET = 0.97
+
+
 def _cluster_overhead(model) -> tuple[float, float | None]:
     """(local s, LocalCluster s) of a 4,096-run robustness study; None without Dask."""
     from exoarm.model.schema import build_model
@@ -122,8 +140,11 @@ def main() -> None:
     overrides = {"controller.H1": gains[:, 0], "controller.H2": gains[:, 1]}
     exoarm.simulate_batch(model, {k: v[:2] for k, v in overrides.items()})
 
-    # (a) like for like with (c): the trajectory and the force errors; then every metric
-    a_med, a_min = _median(lambda: exoarm.simulate(model, metrics="forces"), rep * 3)
+    # (a) like for like with (c), each (c) among (a)s: the trajectory and the force
+    # errors; then every metric
+    c_med, c_min, a_med, a_min = _interleaved(lambda: paper_numpy.simulate(rtol=1e-6, atol=1e-6),
+                                              lambda: exoarm.simulate(model, metrics="forces"),
+                                              max(3, rep // 2), 6)
     a_all, _ = _median(lambda: exoarm.simulate(model), rep * 3)
     r = exoarm.simulate(model)
     b_med, b_min = _median(lambda: exoarm.simulate_batch(model, overrides, metrics="forces"),
@@ -133,7 +154,6 @@ def main() -> None:
     b1_med, b1_min = _median(lambda: exoarm.simulate_batch(model, overrides, lanes=False,
                                                            metrics="forces"),
                              max(1, rep // 3))
-    c_med, c_min = _median(lambda: paper_numpy.simulate(rtol=1e-6, atol=1e-6), max(1, rep // 3))
     ref = paper_numpy.simulate(rtol=1e-6, atol=1e-6)
 
     from exoarm.optimization.bcmo import BCMO, run
@@ -167,7 +187,9 @@ def main() -> None:
     sampled = model.with_overrides({"control_loop.rate_hz": 1000.0,
                                     "control_loop.delay_samples": 1})
     exoarm.simulate(sampled, metrics="forces")
-    g_med, _ = _median(lambda: exoarm.simulate(sampled, metrics="forces"), rep * 3)
+    ga_med, _, g_med, _ = _interleaved(lambda: exoarm.simulate(model, metrics="forces"),
+                                       lambda: exoarm.simulate(sampled, metrics="forces"),
+                                       rep * 3, 1)
     g_steps = exoarm.simulate(sampled, metrics="forces").stats
 
     cores = os.cpu_count()
@@ -207,7 +229,7 @@ def main() -> None:
               f"local {f_local:.2f} s, two-worker LocalCluster {f_cluster:.2f} s; Dask's "
               f"overhead {100 * (f_cluster / f_local - 1):.0f} %  [target <= 15 %]")
     print(f"(g) 1 kHz loop, one sample of delay: median {1e3 * g_med:8.2f} ms, "
-          f"{g_med / a_med:.1f} x the continuous run (a)  [target <= 2]; "
+          f"{g_med / ga_med:.1f} x the continuous run (a) timed among them  [target <= 2]; "
           f"{g_steps.naccept} steps ({r.stats.naccept} continuous), {g_steps.nfev} evaluations")
     print(f"ratio (c)/(a) = {c_med / a_med:.0f}   [target >= 200]")
     d8 = d_fine[1e-8][0]
@@ -217,7 +239,15 @@ def main() -> None:
           f"cold start <= 20 s -> {'met' if cold <= 20 else 'missed'}; "
           f"cached start <= 1 s -> {'met' if warm <= 1 else 'missed'}; "
           f"comparison <= 30 s -> {'met' if e_time <= 30 else 'missed'}; "
-          f"1 kHz loop <= 2 x -> {'met' if g_med <= 2 * a_med else 'missed'}")
+          f"1 kHz loop <= 2 x -> {'met' if g_med <= 2 * ga_med else 'missed'}")
+    k = c_med / C_WHEN_SET
+    print(f"the absolute targets in units of this run's (c) ({c_med:.2f} s against "
+          f"{C_WHEN_SET} s when they were set, so x {k:.2f}): "
+          f"(d) at 1e-8 {d8 / k:.2f} s <= 1.5 -> {'met' if d8 <= 1.5 * k else 'missed'}; "
+          f"(d) at 1e-6 {d_med / k:.2f} s <= 1.2 -> {'met' if d_med <= 1.2 * k else 'missed'}; "
+          f"cold start {cold / k:.1f} s <= 20 -> {'met' if cold <= 20 * k else 'missed'}; "
+          f"cached start {warm / k:.2f} s <= 1 -> {'met' if warm <= k else 'missed'}; "
+          f"comparison {e_time / k:.1f} s <= 30 -> {'met' if e_time <= 30 * k else 'missed'}")
     print(f"agreement: max |theta_exoarm - theta_scipy| = "
           f"{np.max(np.abs(r.theta - ref.y[:4].T)):.2e} rad")
 
