@@ -37,18 +37,21 @@ def landscape_plot(variables: Sequence[Variable], grid_x: np.ndarray, grid_y: np
                    values: np.ndarray, X: np.ndarray, best: Sequence[float], path: Path,
                    label: str, marks: dict[str, Sequence[float]] | None = None,
                    points_label: str = "evaluated", best_label: str = "best found",
-                   title: str = "Objective landscape and BCMO evaluations") -> None:
+                   title: str = "Objective landscape and BCMO evaluations",
+                   point_size: float = 8.0) -> None:
     """Objective over the box (values[i, j] at grid_x[j], grid_y[i]) with the points X
-    drawn on it and ``best`` starred. Colours span the minimum to the 95th percentile,
-    so that a few very bad corners do not flatten the rest."""
+    drawn on it (markers of ``point_size`` points squared) and ``best`` starred. Colours
+    span the minimum to the 95th percentile, so that a few very bad corners do not
+    flatten the rest."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.4, 5.2))
     finite = np.where(np.isfinite(values), values, np.nan)
     mesh = ax.pcolormesh(grid_x, grid_y, finite, shading="nearest", cmap="viridis",
                          vmin=np.nanmin(finite), vmax=np.nanquantile(finite, 0.95))
     fig.colorbar(mesh, ax=ax, label=label, extend="max")
-    ax.scatter(X[:, 0], X[:, 1], s=8, c="white", edgecolors="black", linewidths=0.4,
-               label=f"{points_label} ({len(X)})")
+    ax.scatter(X[:, 0], X[:, 1], s=point_size, c="white", edgecolors="black",
+               linewidths=0.4 if point_size < 20 else 1.0, label=f"{points_label} ({len(X)})",
+               zorder=3, clip_on=False)
     # above the points and not clipped: a best point on the box's edge (the printed
     # reading's grid minimum is at H1 = 500) was half hidden
     ax.scatter([best[0]], [best[1]], marker="*", s=220, c="red", edgecolors="black",

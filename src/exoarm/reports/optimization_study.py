@@ -212,4 +212,5 @@ def landscape_figure(rd: dict[str, Any], path: Any) -> None:
     landscape_plot(variables, g, g, np.array(rd["grid"]), pts, rd["grid_argmin"], path,
                    "RMS(e_F4) (N)", marks={"paper (101, 343)": PAPER_POINT},
                    points_label="BCMO best point of each seed", best_label="grid minimum",
-                   title=f"RMS(e_F4) over the gains: {rd['label']}")
+                   title=f"RMS(e_F4) over the gains: {rd['label']}",
+                   point_size=60.0)  # a few points: large enough to find on the valley
