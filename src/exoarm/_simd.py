@@ -506,25 +506,6 @@ def _ov_slots(z, n):
     return None
 
 
-def slot_rows(z, k, n):
-    """k zeroed slot arrays of n slots each, as one array: ``A[i]`` is the i-th, shape
-    (n,) or (n, 4)."""
-    import numpy as np
-
-    return np.zeros((k, n))
-
-
-@overload(slot_rows, jit_options={"forceinline": True})
-def _ov_slot_rows(z, k, n):
-    import numpy as np
-
-    if isinstance(z, F64x4):
-        return lambda z, k, n: np.zeros((k, n, WIDTH))
-    if _is_num(z):
-        return lambda z, k, n: np.zeros((k, n))
-    return None
-
-
 @overload(lane, jit_options=INLINE)
 def _ov_lane_float(v, i):
     if _is_num(v):

@@ -35,7 +35,7 @@ from numba.extending import overload
 
 from exoarm._jit import jit, jit_alloc, jit_call
 from exoarm._llvm import take_next
-from exoarm._simd import WIDTH, lanes, lget, lset, slot_rows, slots
+from exoarm._simd import WIDTH, lanes, lget, lset, slots
 from exoarm.layout import (
     ATOL,
     BLOWUP,
@@ -71,7 +71,7 @@ from exoarm.layout import (
 from exoarm.physics.structure import n_state
 from exoarm.simulation import step_control as SC
 from exoarm.simulation.rk import NV, V_ERR, V_H, V_OK, V_STAGE2, V_T0, V_TNEW, attempt
-from exoarm.simulation.sampling import NG, emit, emit_start, flush, grid_size, grid_time
+from exoarm.simulation.sampling import NG, emit, emit_start, grid_size, grid_time
 from exoarm.simulation.systems import control_tick, rhs, start_check
 from exoarm.simulation.tableau import method_constants
 
@@ -192,9 +192,9 @@ def _start_segment(sys, p: np.ndarray, l: int, t0: float, t1: float, stage2: boo
 def _start_row(sys, P: np.ndarray, b: int, l: int, PL: np.ndarray, LS: np.ndarray,
                Y: np.ndarray, K: np.ndarray, V: np.ndarray, w1: np.ndarray, y1: np.ndarray,
                k1: np.ndarray, SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray,
-               G: np.ndarray, PG: np.ndarray, PSY: np.ndarray, npend: np.ndarray,
-               acc: np.ndarray, cnt: np.ndarray, info: np.ndarray, store: bool,
-               Yout: np.ndarray, Q: np.ndarray, DS: np.ndarray) -> int:
+               G: np.ndarray, acc: np.ndarray,
+               cnt: np.ndarray, info: np.ndarray, store: bool, Yout: np.ndarray,
+               Q: np.ndarray, DS: np.ndarray) -> int:
     """Load row b into lane l: parameters, the check before the start, initial state,
     the first tick, the first output sample, the set-up of the first segment."""
     p = P[b]
@@ -214,26 +214,20 @@ def _start_row(sys, P: np.ndarray, b: int, l: int, PL: np.ndarray, LS: np.ndarra
     LS[l, ROW] = b
     if _tick_due(p, LS, l, t0):
         _tick(sys, p, l, t0, t_sw <= t0, PL, LS, Y, w1, y1, k1, DS)
-    emit_start(sys, l, t0, Y, K, p, SW, SY, SDY, G, PG, PSY, npend, t_sw <= t0, acc, store,
-               Yout)
+    emit_start(sys, l, t0, Y, K, p, SW, SY, SDY, G, t_sw <= t0, acc, store, Yout)
     cnt[CNT_NFEV] += 1
     cnt[CNT_NEXT] = 1
     if t_sw > t0:
-        ended = _start_segment(sys, p, l, t0, t_sw, False, PL, LS, Y, K, V, w1, y1, k1, cnt,
-                               info, DS)
-    else:
-        ended = _start_segment(sys, p, l, t_sw, t_end, True, PL, LS, Y, K, V, w1, y1, k1,
-                               cnt, info, DS)
-    if ended != OK:  # the start sample still counts, as it would in a longer run
-        flush(sys, l, PG, PSY, npend, p, SW, SDY, t_sw <= t0, acc, store, Yout)
-    return ended
+        return _start_segment(sys, p, l, t0, t_sw, False, PL, LS, Y, K, V, w1, y1, k1, cnt,
+                              info, DS)
+    return _start_segment(sys, p, l, t_sw, t_end, True, PL, LS, Y, K, V, w1, y1, k1, cnt,
+                          info, DS)
 
 
 @jit
 def _refill(sys, P: np.ndarray, l: int, PL: np.ndarray, LS: np.ndarray, Y: np.ndarray,
             K: np.ndarray, V: np.ndarray, w1: np.ndarray, y1: np.ndarray, k1: np.ndarray,
             SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray, G: np.ndarray,
-            PG: np.ndarray, PSY: np.ndarray, npend: np.ndarray,
             acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
             status: np.ndarray, store: bool, Yout: np.ndarray, Q: np.ndarray,
             counter: np.ndarray, DS: np.ndarray) -> bool:
@@ -241,9 +235,8 @@ def _refill(sys, P: np.ndarray, l: int, PL: np.ndarray, LS: np.ndarray, Y: np.nd
     LS[l, ROW] = -1.0
     b = take_next(counter)
     while b < P.shape[0]:
-        st = _start_row(sys, P, b, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, PG, PSY,
-                        npend, acc[b], cnt[b], info[b], store, Yout[b if store else 0], Q,
-                        DS)
+        st = _start_row(sys, P, b, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G,
+                        acc[b], cnt[b], info[b], store, Yout[b if store else 0], Q, DS)
         if st == OK:
             return True
         status[b] = st
@@ -338,8 +331,7 @@ def run_rows(sys, z, zs, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.n
           slots(z, SIZE), slots(z, W_SIZE), slots(z, ny), slots(z, ny), slots(z, ny),
           stage_slots(z, NK, ny), slots(z, NV), np.zeros((nl, NLS)), np.zeros(W_SIZE),
           np.zeros(ny), np.zeros(ny), slots(zs, W_SIZE), slots(zs, ny), slots(zs, MAX_STATE),
-          slots(zs, NG), slot_rows(zs, nl, NG), slot_rows(zs, nl, ny),
-          np.zeros(nl, dtype=np.int64))
+          slots(zs, NG))
 
 
 @jit_call
@@ -348,8 +340,7 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
           Q: np.ndarray, DS: np.ndarray, PL: np.ndarray, Wk: np.ndarray, Y: np.ndarray,
           Ytmp: np.ndarray, Ynew: np.ndarray, K: np.ndarray, V: np.ndarray, LS: np.ndarray,
           w1: np.ndarray, y1: np.ndarray, k1: np.ndarray, SW: np.ndarray, SY: np.ndarray,
-          SDY: np.ndarray, G: np.ndarray, PG: np.ndarray, PSY: np.ndarray,
-          npend: np.ndarray) -> None:
+          SDY: np.ndarray, G: np.ndarray) -> None:
     """The integration loop of :func:`run_rows` over the arrays it allocated (compiled
     without reference counting: views of these arrays cost nothing)."""
     s, pw, floor, _ = method_constants(sys)
@@ -357,8 +348,8 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
     ny = y1.shape[0]
     busy = 0
     for l in range(nl):
-        if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, PG, PSY, npend,
-                   acc, cnt, info, status, store, Yout, Q, counter, DS):
+        if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, acc, cnt,
+                   info, status, store, Yout, Q, counter, DS):
             busy += 1
     if busy == 0:
         return
@@ -421,7 +412,7 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
                     ended = BLOWUP
                 else:
                     cnt[b, CNT_NEXT] = emit(sys, l, t, h, tnew, Y, K, Ynew, p, SW, SY, SDY,
-                                            G, PG, PSY, npend, LS[l, STAGE] != 0.0, acc[b],
+                                            G, LS[l, STAGE] != 0.0, acc[b],
                                             cnt[b, CNT_NEXT], store, Yout[b if store else 0])
                     if adaptive:
                         if LS[l, NOFAILED] != 0.0:
@@ -436,8 +427,6 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
                         info[b, 0], info[b, 1] = tnew, -1.0
                         ended = TOO_MANY_STEPS
                     elif done:
-                        flush(sys, l, PG, PSY, npend, p, SW, SDY, LS[l, STAGE] != 0.0,
-                              acc[b], store, Yout[b if store else 0])
                         t_sw, t_end = p[T_SWITCH], p[T_FINAL]
                         if LS[l, STAGE] == 0.0 and t_sw < t_end:  # stage 1 ended: stage 2
                             ended = _start_segment(sys, p, l, t_sw, t_end, True, PL, LS, Y,
@@ -448,8 +437,6 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
                             ended = OK
                     elif _tick_due(p, LS, l, tnew):  # a tick: a new command, f again
                         stage2 = LS[l, STAGE] != 0.0
-                        flush(sys, l, PG, PSY, npend, p, SW, SDY, stage2, acc[b], store,
-                              Yout[b if store else 0])  # the outputs read the command
                         _tick(sys, p, l, tnew, stage2, PL, LS, Y, w1, y1, k1, DS)
                         cnt[b, CNT_NFEV] += 1
                         if not rhs(sys, tnew, y1, p, w1, k1, stage2):
@@ -460,12 +447,10 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
                                 lset(K[0], i, l, k1[i])
             if ended < 0:
                 continue
-            flush(sys, l, PG, PSY, npend, p, SW, SDY, LS[l, STAGE] != 0.0, acc[b], store,
-                  Yout[b if store else 0])
             status[b] = ended
             busy -= 1
-            if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, PG, PSY,
-                       npend, acc, cnt, info, status, store, Yout, Q, counter, DS):
+            if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, acc,
+                       cnt, info, status, store, Yout, Q, counter, DS):
                 busy += 1
             elif busy > 0:
                 _idle(l, LS, PL, Y, K, V, ny)

@@ -1,15 +1,12 @@
 """The output grid: where a step's outputs are sampled, and how, up to 4 at a time.
 
 After every accepted step the driver hands its grid times in ``(t, t_new]`` (and, with
-``solver.refine``, ode45's own output points) to :func:`emit`, which finds their states
-by the method's dense output (:func:`~exoarm.simulation.rk.dense_weights`), or the
-step's own end state where the time is the step's end, and adds them to the lane's
-pending instants. Once 4 are pending (a step at 1e-8 covers about two grid points),
-:func:`flush` evaluates the system's outputs at all 4 at once, with the parameters of
-the one run and the workspace's lanes as the 4 instants; the driver flushes what is
-pending before anything the outputs read changes (a tick's command, the second stage)
-and when a run ends. The metrics are summed sample by sample in time order
-(:func:`exoarm.simulation.systems.record`), so the numbers do not depend on how the
+``solver.refine``, ode45's own output points) to :func:`emit`, which evaluates the
+system's outputs at up to 4 of them at once: the states by the method's dense output
+(:func:`~exoarm.simulation.rk.dense_weights`), or the step's own end state where the time
+is the step's end; the outputs by the system with the parameters of the one run and the
+workspace's lanes as the 4 instants. The metrics are summed sample by sample in time
+order (:func:`exoarm.simulation.systems.record`), so the numbers do not depend on how the
 samples were grouped, and the states are stored only for a run that keeps them.
 """
 
@@ -54,9 +51,12 @@ def grid_time(p: np.ndarray, k: int, N: int) -> float:
 
 
 @jit
-def _interpolate(sys, G: np.ndarray, count: int, l: int, h: float, Y: np.ndarray,
-                 K: np.ndarray, Ynew: np.ndarray, SY: np.ndarray) -> None:
-    """The states of lane l's step (step h, s) at the ``count`` instants in G, into SY."""
+def _group(sys, G: np.ndarray, count: int, l: int, h: float, Y: np.ndarray, K: np.ndarray,
+           Ynew: np.ndarray, p: np.ndarray, SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray,
+           stage2: bool, acc: np.ndarray, store: bool, Yout: np.ndarray) -> None:
+    """Outputs of lane l's run at the ``count`` instants in G, into the sums in time
+    order (and the grid samples' states into Yout, if ``store``, followed in a sampled
+    loop by the command held there: U, u_C and the law's rate per joint)."""
     dense = method_constants(sys)[3]
     width = lanes(ld(G, 0))
     for m in range(count, width):  # fill unused lanes with the last instant, ignored
@@ -73,26 +73,6 @@ def _interpolate(sys, G: np.ndarray, count: int, l: int, h: float, Y: np.ndarray
         # output time is a step's end
         for i in range(ny):
             st(SY, i, lget(Ynew, i, l))
-
-
-@jit
-def flush(sys, l: int, PG: np.ndarray, PSY: np.ndarray, npend: np.ndarray, p: np.ndarray,
-          SW: np.ndarray, SDY: np.ndarray, stage2: bool, acc: np.ndarray, store: bool,
-          Yout: np.ndarray) -> None:
-    """Outputs of lane l's run at its pending instants (PG[l], states PSY[l]), into the
-    sums in time order (and the grid samples' states into Yout, if ``store``, followed
-    in a sampled loop by the command held there: U, u_C and the law's rate per joint)."""
-    count = npend[l]
-    if count == 0:
-        return
-    G, SY = PG[l], PSY[l]
-    width = lanes(ld(G, 0))
-    ny = SY.shape[0]
-    for m in range(count, width):  # fill unused lanes with the last instant, ignored
-        for r in range(NG):
-            lset(G, r, m, lget(G, r, count - 1))
-        for i in range(ny):
-            lset(SY, i, m, lget(SY, i, count - 1))
     observe(sys, ld(G, G_TIME), SY, p, SW, SDY, stage2)
     for m in range(count):
         refined = lget(G, G_REFINED, m) != 0.0
@@ -107,28 +87,6 @@ def flush(sys, l: int, PG: np.ndarray, PSY: np.ndarray, npend: np.ndarray, p: np
                     Yout[k, ny + j] = p[HOLD_U + j]
                     Yout[k, ny + n + j] = p[HOLD_UC + j]
                     Yout[k, ny + 2 * n + j] = p[HOLD_RATE + j]
-    npend[l] = 0
-
-
-@jit
-def _pend(sys, G: np.ndarray, count: int, l: int, SY: np.ndarray, PG: np.ndarray,
-          PSY: np.ndarray, npend: np.ndarray, p: np.ndarray, SW: np.ndarray,
-          SDY: np.ndarray, stage2: bool, acc: np.ndarray, store: bool,
-          Yout: np.ndarray) -> None:
-    """Add the ``count`` instants of G (states in SY) to lane l's pending ones; each
-    full group of 4 is evaluated at once (:func:`flush`)."""
-    width = lanes(ld(G, 0))
-    ny = SY.shape[0]
-    Gl, SYl = PG[l], PSY[l]
-    for m in range(count):
-        q = npend[l]
-        for r in range(NG):
-            lset(Gl, r, q, lget(G, r, m))
-        for i in range(ny):
-            lset(SYl, i, q, lget(SY, i, m))
-        npend[l] = q + 1
-        if q + 1 == width:
-            flush(sys, l, PG, PSY, npend, p, SW, SDY, stage2, acc, store, Yout)
 
 
 @jit_index
@@ -144,12 +102,11 @@ def _put(G: np.ndarray, m: int, t: float, theta: float, end: bool, refined: bool
 @jit
 def emit(sys, l: int, t: float, h: float, tnew: float, Y: np.ndarray, K: np.ndarray,
          Ynew: np.ndarray, p: np.ndarray, SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray,
-         G: np.ndarray, PG: np.ndarray, PSY: np.ndarray, npend: np.ndarray, stage2: bool,
-         acc: np.ndarray, cnt_next: int, store: bool, Yout: np.ndarray) -> int:
+         G: np.ndarray, stage2: bool, acc: np.ndarray, cnt_next: int, store: bool,
+         Yout: np.ndarray) -> int:
     """Sample lane l's step from t to tnew (s), step h: the grid times from index
-    ``cnt_next`` up to tnew, then ``solver.refine`` points of the step, their states
-    interpolated up to 4 at a time and added to the lane's pending instants. Returns
-    the next grid index."""
+    ``cnt_next`` up to tnew, then ``solver.refine`` points of the step, up to 4 at a
+    time. Returns the next grid index."""
     width = lanes(ld(G, 0))
     N = grid_size(p)
     tol = 1e-12 * max(1.0, abs(tnew))
@@ -171,21 +128,23 @@ def emit(sys, l: int, t: float, h: float, tnew: float, Y: np.ndarray, K: np.ndar
             m += 1
         if m == 0:
             return k
-        _interpolate(sys, G, m, l, h, Y, K, Ynew, SY)
-        _pend(sys, G, m, l, SY, PG, PSY, npend, p, SW, SDY, stage2, acc, store, Yout)
+        _group(sys, G, m, l, h, Y, K, Ynew, p, SW, SY, SDY, stage2, acc, store, Yout)
 
 
 @jit_call
 def emit_start(sys, l: int, t0: float, Y: np.ndarray, K: np.ndarray, p: np.ndarray,
                SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray, G: np.ndarray,
-               PG: np.ndarray, PSY: np.ndarray, npend: np.ndarray, stage2: bool,
-               acc: np.ndarray, store: bool, Yout: np.ndarray) -> None:
+               stage2: bool, acc: np.ndarray, store: bool, Yout: np.ndarray) -> None:
     """The sample at the start time t0 of lane l's run (its state is Y's lane l), and
-    with ``solver.refine`` one of ode45's points there, as its first pending instants."""
+    with ``solver.refine`` one of ode45's points there."""
     _put(G, 0, t0, 0.0, True, False, 0)
     count = 1
     if int(p[REFINE]) > 0:
         _put(G, 1, t0, 0.0, True, True, -1)
         count = 2
-    _interpolate(sys, G, count, l, 0.0, Y, K, Y, SY)
-    _pend(sys, G, count, l, SY, PG, PSY, npend, p, SW, SDY, stage2, acc, store, Yout)
+    while count > 0:  # one group, or two one at a time
+        n = min(count, lanes(ld(G, 0)))
+        _group(sys, G, n, l, 0.0, Y, K, Y, p, SW, SY, SDY, stage2, acc, store, Yout)
+        count -= n
+        if count > 0:
+            _put(G, 0, t0, 0.0, True, True, -1)
