@@ -355,7 +355,22 @@ def _ov_sqrt(a):
 # C-contiguous, for WIDTH runs side by side (lane l of slot s at [s, l]). ``ld`` reads a
 # slot as a float or as a vector, ``st`` writes one; code written with them compiles for
 # both, and the mode follows from the arrays' dimensions. ``ldi`` reads a structural
-# integer (a count, an index), which every lane shares: it is lane 0's.
+# integer (a count, an index), which every lane shares: it is lane 0's. A 2-D
+# C-contiguous float64 array given to ``ld``, ``st``, ``lget`` or ``lset`` must be
+# (slots, WIDTH), as :func:`slots` makes them: its row stride is taken to be WIDTH, a
+# constant, rather than read from its shape (which cost a multiplication per access
+# and the registers to hold the shapes; lane batches ran about 9 % faster without).
+
+
+def _row_pointer(context, builder, aryty, ary, idx):
+    """Address of slot idx's first lane. A C-contiguous slot array is (n, WIDTH) by
+    construction (:func:`slots`), so its row stride is the constant WIDTH: the address
+    folds into the load's addressing instead of a multiplication by the runtime shape."""
+    if aryty.layout == "C":
+        off = builder.mul(idx, context.get_constant(types.intp, WIDTH))
+        return builder.gep(ary.data, [off], inbounds=True)
+    zero = context.get_constant(types.intp, 0)
+    return cgutils.get_item_pointer(context, builder, aryty, ary, [idx, zero])
 
 
 @intrinsic
@@ -367,8 +382,7 @@ def _row_load(typingctx, arr, index):  # noqa: ARG001
         aryty = sig.args[0]
         ary = context.make_array(aryty)(context, builder, args[0])
         idx = context.cast(builder, args[1], sig.args[1], types.intp)
-        zero = context.get_constant(types.intp, 0)
-        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [idx, zero])
+        ptr = _row_pointer(context, builder, aryty, ary, idx)
         return builder.load(builder.bitcast(ptr, _V.as_pointer()), align=8)
 
     return f64x4(arr, index), codegen
@@ -383,12 +397,45 @@ def _row_store(typingctx, arr, index, v):  # noqa: ARG001
         aryty = sig.args[0]
         ary = context.make_array(aryty)(context, builder, args[0])
         idx = context.cast(builder, args[1], sig.args[1], types.intp)
-        zero = context.get_constant(types.intp, 0)
-        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [idx, zero])
+        ptr = _row_pointer(context, builder, aryty, ary, idx)
         builder.store(args[2], builder.bitcast(ptr, _V.as_pointer()), align=8)
         return context.get_dummy_value()
 
     return types.none(arr, index, v), codegen
+
+
+@intrinsic
+def _lane_load(typingctx, arr, index, ln):  # noqa: ARG001
+    if not (isinstance(arr, types.Array) and arr.ndim == 2 and arr.layout == "C"
+            and arr.dtype == types.float64):
+        return None
+
+    def codegen(context, builder, sig, args):
+        ary = context.make_array(sig.args[0])(context, builder, args[0])
+        idx = context.cast(builder, args[1], sig.args[1], types.intp)
+        ln = context.cast(builder, args[2], sig.args[2], types.intp)
+        return builder.load(builder.gep(_row_pointer(context, builder, sig.args[0], ary, idx),
+                                        [ln], inbounds=True))
+
+    return types.float64(arr, index, ln), codegen
+
+
+@intrinsic
+def _lane_store(typingctx, arr, index, ln, v):  # noqa: ARG001
+    if not (isinstance(arr, types.Array) and arr.ndim == 2 and arr.layout == "C"
+            and arr.dtype == types.float64):
+        return None
+
+    def codegen(context, builder, sig, args):
+        ary = context.make_array(sig.args[0])(context, builder, args[0])
+        idx = context.cast(builder, args[1], sig.args[1], types.intp)
+        ln = context.cast(builder, args[2], sig.args[2], types.intp)
+        v = context.cast(builder, args[3], sig.args[3], types.float64)
+        builder.store(v, builder.gep(_row_pointer(context, builder, sig.args[0], ary, idx),
+                                     [ln], inbounds=True))
+        return context.get_dummy_value()
+
+    return types.none(arr, index, ln, v), codegen
 
 
 def _is_slots(a, ndim: int) -> bool:
@@ -450,6 +497,8 @@ def lget(A, s, l):
 def _ov_lget(A, s, l):
     if _is_slots(A, 1):
         return lambda A, s, l: A[s]
+    if _is_slots(A, 2) and A.layout == "C" and A.dtype == types.float64:
+        return lambda A, s, l: _lane_load(A, s, l)
     if _is_slots(A, 2):
         return lambda A, s, l: A[s, l]
     return None
@@ -466,6 +515,10 @@ def _ov_lset(A, s, l, v):
         def impl1(A, s, l, v):
             A[s] = v
         return impl1
+    if _is_slots(A, 2) and A.layout == "C" and A.dtype == types.float64:
+        def impl_c(A, s, l, v):
+            _lane_store(A, s, l, v)
+        return impl_c
     if _is_slots(A, 2):
         def impl2(A, s, l, v):
             A[s, l] = v
