@@ -404,35 +404,40 @@ def _row_store(typingctx, arr, index, v):  # noqa: ARG001
     return types.none(arr, index, v), codegen
 
 
+def _c_slots(a) -> bool:
+    """A 2-D C-contiguous float64 array: a lane slot array, addressed at stride WIDTH."""
+    return (isinstance(a, types.Array) and a.ndim == 2 and a.layout == "C"
+            and a.dtype == types.float64)
+
+
+def _lane_pointer(context, builder, sig, args):
+    """Address of lane ``args[2]`` of slot ``args[1]`` of the slot array ``args[0]``."""
+    ary = context.make_array(sig.args[0])(context, builder, args[0])
+    idx = context.cast(builder, args[1], sig.args[1], types.intp)
+    ln = context.cast(builder, args[2], sig.args[2], types.intp)
+    return builder.gep(_row_pointer(context, builder, sig.args[0], ary, idx), [ln],
+                       inbounds=True)
+
+
 @intrinsic
 def _lane_load(typingctx, arr, index, ln):  # noqa: ARG001
-    if not (isinstance(arr, types.Array) and arr.ndim == 2 and arr.layout == "C"
-            and arr.dtype == types.float64):
+    if not _c_slots(arr):
         return None
 
     def codegen(context, builder, sig, args):
-        ary = context.make_array(sig.args[0])(context, builder, args[0])
-        idx = context.cast(builder, args[1], sig.args[1], types.intp)
-        ln = context.cast(builder, args[2], sig.args[2], types.intp)
-        return builder.load(builder.gep(_row_pointer(context, builder, sig.args[0], ary, idx),
-                                        [ln], inbounds=True))
+        return builder.load(_lane_pointer(context, builder, sig, args))
 
     return types.float64(arr, index, ln), codegen
 
 
 @intrinsic
 def _lane_store(typingctx, arr, index, ln, v):  # noqa: ARG001
-    if not (isinstance(arr, types.Array) and arr.ndim == 2 and arr.layout == "C"
-            and arr.dtype == types.float64):
+    if not _c_slots(arr):
         return None
 
     def codegen(context, builder, sig, args):
-        ary = context.make_array(sig.args[0])(context, builder, args[0])
-        idx = context.cast(builder, args[1], sig.args[1], types.intp)
-        ln = context.cast(builder, args[2], sig.args[2], types.intp)
         v = context.cast(builder, args[3], sig.args[3], types.float64)
-        builder.store(v, builder.gep(_row_pointer(context, builder, sig.args[0], ary, idx),
-                                     [ln], inbounds=True))
+        builder.store(v, _lane_pointer(context, builder, sig, args))
         return context.get_dummy_value()
 
     return types.none(arr, index, ln, v), codegen
@@ -497,7 +502,7 @@ def lget(A, s, l):
 def _ov_lget(A, s, l):
     if _is_slots(A, 1):
         return lambda A, s, l: A[s]
-    if _is_slots(A, 2) and A.layout == "C" and A.dtype == types.float64:
+    if _c_slots(A):
         return lambda A, s, l: _lane_load(A, s, l)
     if _is_slots(A, 2):
         return lambda A, s, l: A[s, l]
@@ -515,7 +520,7 @@ def _ov_lset(A, s, l, v):
         def impl1(A, s, l, v):
             A[s] = v
         return impl1
-    if _is_slots(A, 2) and A.layout == "C" and A.dtype == types.float64:
+    if _c_slots(A):
         def impl_c(A, s, l, v):
             _lane_store(A, s, l, v)
         return impl_c
