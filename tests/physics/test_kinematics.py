@@ -142,3 +142,35 @@ def test_compose_dh_is_the_matrix_product_of_eq_1():
                          np.sin(alpha), d, np.cos(theta), np.sin(theta))
         np.testing.assert_allclose(got[:9], want[:3, :3].ravel(), atol=1e-12)
         np.testing.assert_allclose(got[9:], want[:3, 3], atol=1e-12)
+
+
+@pytest.mark.parametrize("n, ny", [(1, 2), (2, 4), (3, 6), (3, 7), (4, 8), (5, 10), (6, 12),
+                                   (7, 14)])
+def test_joint_trig_of_one_run_four_joints_at_a_time_matches_one_at_a_time(n, ny):
+    """One run's joint cos/sin, 4 joints per vector (with a one-by-one tail where the
+    state is short), are bit for bit the one-joint-at-a-time values, in their slots;
+    an angle beyond the polynomial's range (the C library's) among them too."""
+    import numba
+
+    from exoarm.layout import W_CS, W_SIZE
+    from exoarm.physics.kinematics import _joint_trig_each, joint_trig
+
+    @numba.njit
+    def across(y, n, w):
+        joint_trig(y, n, w)
+
+    @numba.njit
+    def each(y, n, w):
+        _joint_trig_each(y, n, w)
+
+    rng = np.random.default_rng(n * 100 + ny)
+    y = rng.uniform(-7.0, 7.0, ny)
+    y[n - 1] = 3.0e6  # |x| >= 2^19: the C library's sin and cos
+    w1, w2 = np.full(W_SIZE, -9.0), np.full(W_SIZE, -9.0)
+    across(y, n, w1)
+    each(y, n, w2)
+    assert w1.tobytes() == w2.tobytes()
+    got = w1[W_CS:W_CS + 2 * n].reshape(n, 2)
+    np.testing.assert_allclose(got[:, 0], np.cos(y[:n]), rtol=0, atol=4e-16)
+    np.testing.assert_allclose(got[:, 1], np.sin(y[:n]), rtol=0, atol=4e-16)
+    assert np.all(w1[W_CS + 2 * n:] == -9.0)  # nothing written past joint n - 1

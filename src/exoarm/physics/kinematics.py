@@ -12,9 +12,11 @@ run, with 2-D slot arrays 4 runs at once.
 from __future__ import annotations
 
 import numpy as np
+from numba.core import types
+from numba.extending import overload
 
-from exoarm._jit import jit, jit_index
-from exoarm._simd import ld, st, zero_like
+from exoarm._jit import INLINE, jit, jit_index
+from exoarm._simd import WIDTH, lane, ld, load, st, zero_like
 from exoarm.layout import DH, DH_STRIDE, W_CS, W_O, W_R, Dh
 from exoarm.physics.structure import n_rows, row_is_joint
 from exoarm.physics.trig import sincos
@@ -38,13 +40,46 @@ def origin(w: np.ndarray, k: int, i: int) -> float:
     return ld(w, W_O + 3 * k + i)
 
 
-@jit
 def joint_trig(y: np.ndarray, n: int, w: np.ndarray) -> None:
     """cos and sin of the joint angles y[0..n-1], the only trigonometry of a state."""
+
+
+@overload(joint_trig, jit_options=INLINE)
+def _ov_joint_trig(y, n, w):
+    if isinstance(y, types.Array) and y.ndim == 1 and y.layout == "C":
+        return lambda y, n, w: _joint_trig_across(y, n, w)
+    return lambda y, n, w: _joint_trig_each(y, n, w)
+
+
+@jit
+def _joint_trig_each(y: np.ndarray, n: int, w: np.ndarray) -> None:
+    """:func:`joint_trig` one joint at a time (a joint's slot holds a float, or a vector
+    of 4 runs' angles)."""
     for j in range(n):
         s, c = sincos(ld(y, j))
         st(w, W_CS + 2 * j, c)
         st(w, W_CS + 2 * j + 1, s)
+
+
+@jit
+def _joint_trig_across(y: np.ndarray, n: int, w: np.ndarray) -> None:
+    """:func:`joint_trig` of one run, 4 joints per vector: the angles y[j..j+3] are one
+    vector for :func:`~exoarm.physics.trig.sincos` (each lane rounds as the one-angle
+    call does), so that one polynomial serves 4 joints. Lanes past joint n - 1 hold
+    speeds, whose results are not stored; the last joints go one by one where the state
+    has no 4 values from j on."""
+    j = 0
+    while j < n and j + WIDTH <= y.shape[0]:
+        s, c = sincos(load(y, j))
+        for i in range(min(WIDTH, n - j)):
+            st(w, W_CS + 2 * (j + i), lane(c, i))
+            st(w, W_CS + 2 * (j + i) + 1, lane(s, i))
+        j += WIDTH
+    while j < n:
+        s, c = sincos(y[j])
+        st(w, W_CS + 2 * j, c)
+        st(w, W_CS + 2 * j + 1, s)
+        j += 1
 
 
 @jit
