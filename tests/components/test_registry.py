@@ -202,3 +202,32 @@ def _toml(mapping):
         else:
             lines += [f"[{section}]"] + [f"{k} = {value(v)}" for k, v in body.items()]
     return "\n".join(lines) + "\n"
+
+
+def test_a_kernel_tag_names_the_module_a_law_was_imported_as(tmp_path):
+    """A cached kernel refers to the user's functions by module: the same file imported
+    under another name (``import my_law`` after ``model.components``, or a copy in
+    another folder) must not share its cache entry, which it could not load; the same
+    file under the same name must (no recompilation)."""
+    import importlib.util
+    import linecache
+
+    from exoarm.components.registry import _tag
+
+    path = tmp_path / "my_law.py"
+    path.write_text("def law(s, K):\n    return K * s.theta_err\n")
+
+    def imported(name):
+        spec = importlib.util.spec_from_file_location(name, path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        return module.law
+
+    a, a_again, b = imported("exoarm_user_my_law_1"), imported("exoarm_user_my_law_1"), \
+        imported("my_law")
+    tag = _tag(a)
+    assert tag == _tag(a_again)
+    assert tag != _tag(b)
+    path.write_text("def law(s, K):\n    return 2.0 * K * s.theta_err\n")
+    linecache.checkcache(str(path))  # as a new process would read it
+    assert _tag(imported("exoarm_user_my_law_1")) != tag  # an edit: compiled anew

@@ -46,10 +46,14 @@ def _source(fn: Callable) -> bytes:
 
 def _tag(fn: Callable, seen: set | None = None) -> str:
     """A hash of a user's function and of the compiled functions it calls, so that an
-    edited one is compiled anew instead of loaded from the cache."""
+    edited one is compiled anew instead of loaded from the cache; and of the module it
+    was imported as: a cached kernel refers to its functions by module, so the same
+    file imported another way (``import my_law`` after ``model.components``, or a copy
+    in another folder) gets a kernel of its own instead of one that cannot load."""
     seen = seen if seen is not None else set()
     seen.add(id(fn))
     h = hashlib.sha256(_source(fn))
+    h.update(f"\0{fn.__module__}.{fn.__qualname__}".encode())
     glob = getattr(fn, "__globals__", {})
     for name in getattr(getattr(fn, "__code__", None), "co_names", ()):
         callee = getattr(glob.get(name), "py_func", None)
