@@ -8,12 +8,17 @@ Selected from a model file (``[model] components = ["joint_pd.py"]`` and
 
 or from Python after importing this file. It runs compiled in single runs and, since
 it uses only arithmetic, 4 runs at a time in SIMD lanes in batches.
+
+The law returns a joint torque, so it reaches the motors through their inverse static
+model (``drive="inverse-static"``: the voltage that gives that torque, clipped at
+±Umax). Without ``drive=``, u_C goes through the paper's saturated voltage map
+``U = Umax f(u_C / s)`` (Eq. 13), as the hybrid law's command does.
 """
 
 import exoarm
 
 
-@exoarm.controller("joint-pd", params=[
+@exoarm.controller("joint-pd", drive="inverse-static", params=[
     exoarm.Param("Kp", "N m/rad", "joint stiffness toward the intended angle", per="joint",
                  check="nonnegative", tune=(0.0, 200.0)),
     exoarm.Param("Kd", "N m s/rad", "joint damping toward the intended speed", per="joint",

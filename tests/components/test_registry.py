@@ -38,24 +38,30 @@ def test_the_law_is_what_the_file_says(pd_model):
         np.testing.assert_allclose(r.u_C[k], want, rtol=1e-12, atol=1e-12)
 
 
-def test_it_settles_where_the_motor_map_balances_gravity(pd_model):
-    """At rest u_M = G: with the paper's drive u_M = s f(u_C / s), f(x) = x/sqrt(1+x^2),
-    the equilibrium solves s_j f(u_C,j / s_j) = G_j(theta) with u_C = Kp e + G; solved
-    here by SciPy, independently of the simulation."""
+def test_it_settles_where_its_torque_balances_gravity(pd_model):
+    """At rest u_M = G. Through the inverse static model, u_M = u_C = Kp e + G while the
+    voltage is within ±Umax (so e = 0: gravity compensated exactly) and u_M = ±s where
+    it is clipped (at rest U = u_C / gain, so u_M = clip(u_C, ±s)). The arm's own motors
+    cannot hold joint 3 at 0.25 rad (G > s for joints 2 and 3 there): it sags until
+    G_3 = s_3, the others settle at theta_ds (joint 3 settles slowly, hence T = 80 s).
+    That equilibrium is solved here by SciPy, independently of the simulation."""
     s = np.array(pd_model.motors.stall_torque)
     Kp = np.array(pd_model.controller.Kp)
     theta_ds = np.array(pd_model.scenario.theta_ds)
+    assert np.all(dynamics.gravity(pd_model, theta_ds)[1:3] > s[1:3])
 
     def residual(theta):
         G = dynamics.gravity(pd_model, theta)
-        u = Kp * (theta_ds - theta) + G
-        return s * (u / s) / np.sqrt(1 + (u / s) ** 2) - G
+        return np.clip(Kp * (theta_ds - theta) + G, -s, s) - G
 
-    theta_eq = fsolve(residual, theta_ds, xtol=1e-13)
-    r = exoarm.simulate(pd_model, overrides={"scenario.T": 40.0, "solver.rtol": 1e-9,
+    theta_eq = fsolve(residual, theta_ds - 0.05, xtol=1e-13)
+    np.testing.assert_allclose(residual(theta_eq), 0.0, atol=1e-10)
+    r = exoarm.simulate(pd_model, overrides={"scenario.T": 80.0, "solver.rtol": 1e-9,
                                              "solver.atol": 1e-11, "solver.dt": 0.01})
     np.testing.assert_allclose(r.theta[-1], theta_eq, atol=1e-6)
-    assert np.max(np.abs(theta_eq - theta_ds)) > 1e-3  # the drive's distortion shows
+    np.testing.assert_allclose(r.theta[-1][[0, 1, 3]], theta_ds[[0, 1, 3]], atol=1e-6)
+    assert theta_ds[2] - r.theta[-1][2] > 1e-2  # the clipped joint sags
+    assert r.u_C[-1][2] > s[2] and abs(r.u_C[-1][1]) < s[1]  # joint 3 clipped, 2 not
 
 
 def test_from_a_model_file_and_the_command_line(tmp_path):
