@@ -95,10 +95,12 @@ def cmd_optimize(args: argparse.Namespace) -> int:
                   seed=args.seed, store=args.store, workers=args.workers,
                   progress=None if not args.quiet else (lambda line: None), phases=phases)
     out = Path(args.out) if args.out else Path("runs") / f"optimize-{model.name}"
+    check = _tight_check(model, variables, objective, result)
     with run_folder(out) as tmp:
         summary = {**result.summary(), "objective": objective.text, "np": args.np,
                    "generations": args.generations, "seed": args.seed,
-                   "variables": {v.path: [v.low, v.high] for v in variables}}
+                   "variables": {v.path: [v.low, v.high] for v in variables},
+                   **({"at_tight_tolerance": check} if check else {})}
         write_json(tmp / "best.json", summary)
         header = ",".join([v.path for v in variables] + ["objective"])
         np.savetxt(tmp / "evaluations.csv", np.column_stack([result.X, result.F]),
@@ -118,12 +120,39 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(json.loads((out / "best.json").read_text()), indent=2))
     else:
-        best = ", ".join(f"{k} = {v:.6g}" for k, v in result.best.items())
+        best = ", ".join(f"{k} = {v!r}" for k, v in result.best.items())
         print(f"best {objective.text} = {result.best_objective:.6g} at {best} "
               f"({result.evaluations} evaluations, {result.simulated} simulated now, "
               f"{result.wall_time:.1f} s)")
+        if check:
+            print(f"the same point at solver.rtol = solver.atol = {TIGHT:g}: "
+                  f"{objective.text} = {check['objective']:.6g} (tuned at rtol = "
+                  f"{model.solver.rtol:g}, atol = {model.solver.atol:g}; --set "
+                  f"solver.rtol={TIGHT:g} --set solver.atol={TIGHT:g} tunes at that "
+                  "tolerance)")
         print(f"wrote {out}/")
     return 0
+
+
+TIGHT = 1e-8
+"""The tolerance at which :func:`cmd_optimize` re-simulates a best point tuned at a
+looser one (the optimization study's converged tolerance for the paper's objective)."""
+
+
+def _tight_check(model: Any, variables: Any, objective: Any,
+                 result: Any) -> dict[str, float] | None:
+    """The best point's objective again at rtol = atol = :data:`TIGHT`, if the run was
+    tuned with adaptive steps at a looser tolerance (not for robust objectives)."""
+    from exoarm.optimization.evaluator import Evaluator
+
+    solver = model.solver
+    if (objective.robust or solver.step_control != "adaptive"
+            or max(solver.rtol, solver.atol) <= TIGHT):
+        return None
+    tight = model.with_overrides({"solver.rtol": TIGHT, "solver.atol": TIGHT})
+    with Evaluator(tight, variables, objective, workers=1) as ev:
+        e = ev.evaluate([list(result.best.values())])[0]
+    return {"rtol": TIGHT, "atol": TIGHT, "objective": e.objective}
 
 
 def _report(args: argparse.Namespace, default_out: Path, name: str, result: dict,

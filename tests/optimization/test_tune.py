@@ -171,6 +171,14 @@ def test_optimize_writes_its_run_folder(tmp_path):
     assert ev.shape == (18, 3) and np.min(ev[:, 2]) == pytest.approx(res["best_objective"])
     for name in ("best.json", "convergence.png", "landscape.png"):
         assert (tmp_path / "o" / name).exists()
+    # tuned at ode45's default tolerance: the best point again at 1e-8, as a single run
+    model = exoarm.load_model("planar2", {"scenario.T": 1.0, "solver.rtol": 1e-8,
+                                          "solver.atol": 1e-8, **res["best"]})
+    assert exoarm.load_model("planar2").solver.rtol > 1e-8
+    again = parse_objective("0.1*rms_eF_all+theta_error", len(model.cuffs)).of_metrics(
+        exoarm.simulate(model).metrics.to_dict())
+    assert res["at_tight_tolerance"] == {"rtol": 1e-8, "atol": 1e-8,
+                                         "objective": pytest.approx(again, rel=1e-12)}
 
 
 def test_optimize_rejects_bad_variables(tmp_path):
