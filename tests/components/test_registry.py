@@ -113,10 +113,12 @@ def broken(s):
     return s.theta_error
 
 
-def test_a_law_that_does_not_compile_is_one_line(paper):
+def test_a_law_that_does_not_compile_is_one_line(paper, capfd):
     model = paper.with_overrides({"controller.type": "test-broken", "scenario.T": 0.1})
     with pytest.raises(exoarm.ModelError) as exc:
         exoarm.simulate(model)
+    # an error in every mode: no notice that the vector mode was given up for another
+    assert "not for 4-lane vectors" not in capfd.readouterr().err
     msg = str(exc.value)
     assert "\n" not in msg and msg.startswith("controller 'test-broken': does not compile: "
                                               "Unknown attribute 'theta_error' of type "
