@@ -316,7 +316,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="what tuning minimises and the table ranks by, as for optimize "
                           "(default the last cuff's RMS force error: rms_eF4 on paper2023)")
     cmp.add_argument("--budget", type=int, default=550,
-                     help="evaluations per tuning run (default 550)")
+                     help="evaluations per tuning run (default 550; at least 100, "
+                          "two BCMO generations, with --tune)")
     cmp.add_argument("--seed", type=int, default=0, help="optimizer seed")
     cmp.add_argument("--workers", type=int, default=None, help="threads (default all cores)")
     cmp.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
@@ -351,9 +352,11 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--model", default="paper2023", help=argparse.SUPPRESS)
     rep.add_argument("--study", choices=("short", "full", "quick", "none"), default="short",
                      help="optimization study: short (30 x 30 grid, 2 seeds, the other "
-                          "optimizers under the first reading only; the default), full "
-                          "(100 x 100 grid, 20 seeds, every optimizer under every "
-                          "reading), quick (test-sized), none")
+                          "optimizers under the first reading only; the default, a few "
+                          "minutes on 2 cores), full (100 x 100 grid, 20 seeds, every "
+                          "optimizer under every reading; 20 to 35 minutes on 2 cores), "
+                          "quick (test-sized), none (the reproduction table and figures "
+                          "only: no study, controller comparison or hardware section)")
     rep.add_argument("--workers", type=int, default=None, help="threads (default all cores)")
     rep.add_argument("--quiet", action="store_true",
                      help="no progress or compile notices on stderr")

@@ -97,6 +97,18 @@ def test_unknown_model_and_bad_toml(tmp_path):
         exoarm.load_model(bad)
 
 
+def test_a_boolean_or_a_broken_component_file_is_named_as_written(paper, tmp_path):
+    with pytest.raises(ModelError) as exc:
+        paper.with_overrides({"controller.H1": True})
+    assert str(exc.value).endswith("controller.H1: expected a number, got true")
+    broken = tmp_path / "ctl.py"
+    broken.write_text("import exoarm\n\ndef law(s)\n    return 0.0\n")
+    with pytest.raises(ModelError) as exc:
+        exoarm.load_model("paper2023", {"model.components": [str(broken)]})
+    assert str(exc.value).endswith("model.components.1: ctl.py: SyntaxError: expected ':' "
+                                   "(line 3)")
+
+
 def test_any_chain_of_one_to_seven_joints_loads(tmp_path):
     def chain(n):
         twist = ('"pi/2"', "0.0")

@@ -70,8 +70,9 @@ def load_plugins(paths: list[str] | tuple[str, ...], origin: str = "model") -> N
             spec.loader.exec_module(module)
         except Exception as exc:  # a user's file: report it in one line
             del sys.modules[name]
-            line = f" (line {exc.lineno})" if isinstance(exc, SyntaxError) else ""
-            raise ModelError(f"{where}: {file.name}: {type(exc).__name__}: {exc}{line}"
+            text = (f"{exc.msg} (line {exc.lineno})" if isinstance(exc, SyntaxError)
+                    else str(exc))
+            raise ModelError(f"{where}: {file.name}: {type(exc).__name__}: {text}"
                              ) from None
         _LOADED[key] = name
 

@@ -94,8 +94,8 @@ class Checker:
         return raw[key]
 
     def number(self, value: Any, path: str, *, angle: bool = False) -> float:
-        if isinstance(value, bool):
-            raise self.fail(path, f"expected a number, got {value!r}")
+        if isinstance(value, bool):  # in TOML's spelling, as the user wrote it
+            raise self.fail(path, f"expected a number, got {str(value).lower()}")
         if angle and isinstance(value, str):
             value = self._parse_pi(value, path)
         if not isinstance(value, int | float):
