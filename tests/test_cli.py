@@ -27,6 +27,25 @@ def test_simulate_json_and_run_folder(tmp_path):
         assert (out / name).stat().st_size > 1000 or name == "summary.json"
 
 
+def test_simulate_writes_its_signals_as_csv_to_the_last_digit(tmp_path):
+    import numpy as np
+    import pandas as pd
+
+    import exoarm
+
+    out = tmp_path / "run"
+    p = run("simulate", "paper2023", "--set", "scenario.T=0.5", "--csv", "--no-figures",
+            "--out", str(out), cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert sorted(x.name for x in out.iterdir()) == ["model.json", "signals.csv",
+                                                     "summary.json"]
+    table = pd.read_csv(out / "signals.csv", index_col="t")
+    ref = exoarm.simulate(exoarm.load_model("paper2023", {"scenario.T": 0.5})).to_pandas()
+    assert list(table.columns) == list(ref.columns) and len(table) == 501
+    np.testing.assert_array_equal(table.index.to_numpy(), ref.index.to_numpy())
+    np.testing.assert_array_equal(table.to_numpy(), ref.to_numpy())
+
+
 def test_bad_input_is_one_line_no_traceback_nothing_lost(tmp_path):
     out = tmp_path / "run"
     out.mkdir()

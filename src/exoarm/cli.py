@@ -35,7 +35,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     with run_folder(out) as tmp:
         write_json(tmp / "summary.json", summary)
         write_json(tmp / "model.json", model.to_mapping())
-        save_figures(result, tmp)
+        if args.csv:  # every digit: the numbers read back are the run's own
+            result.to_pandas().to_csv(tmp / "signals.csv", float_format="%.17g")
+        if not args.no_figures:
+            save_figures(result, tmp)
     if args.json:
         print(json.dumps(json.loads((out / "summary.json").read_text()), indent=2))
     else:
@@ -233,8 +236,9 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 EXAMPLES = {
-    "simulate": ("example:\n  exoarm simulate paper2023 --set controller.H1=120 "
-                 "--set cuffs.3.axis=y"),
+    "simulate": ("examples:\n  exoarm simulate paper2023 --set controller.H1=120 "
+                 "--set cuffs.3.axis=y\n  exoarm simulate --csv --no-figures    "
+                 "# runs/paper2023/signals.csv, e.g. for MATLAB's readtable"),
     "optimize": ("example:\n  exoarm optimize paper2023 --vars controller.H1=1:500,"
                  "controller.H2=1:500 --objective rms_eF4 --seed 0 --store runs/tune.sqlite"),
     "compare": ("examples:\n  exoarm compare                   # six controllers, shipped gains"
@@ -270,6 +274,12 @@ def build_parser() -> argparse.ArgumentParser:
                      help="override a model field, e.g. controller.H1=120 (repeatable)")
     sim.add_argument("--out", help="run folder (default runs/MODEL)")
     sim.add_argument("--json", action="store_true", help="print the summary as JSON")
+    sim.add_argument("--csv", action="store_true",
+                     help="also write signals.csv: t (s) and every signal on the output "
+                          "grid (angles rad, speeds rad/s, torques N m, voltages V, "
+                          "forces N), the columns of SimulationResult.to_pandas()")
+    sim.add_argument("--no-figures", action="store_true",
+                     help="write no figures (they take most of a short run's time)")
     sim.set_defaults(func=cmd_simulate)
     opt = command("optimize", "tune model fields with BCMO by simulation")
     opt.add_argument("model", nargs="?", default="paper2023",
