@@ -193,22 +193,28 @@ def _reproduce(out: str | Path, model: str, study: str, sizes: dict[str, Any],
                "criteria": {"converge_rad": CONVERGE_TOL, "track_ratio": TRACK_RATIO,
                             "rms_eF4_match": "rounds to 0.46 N (|x - 0.46| < 0.005)"},
                "runs": rows, "python": platform.python_version()}
-    with run_folder(out) as tmp:
+    figures = (len(opt_study["readings"]) if opt_study is not None else 0) \
+        + (len(compared) if controllers is not None else 0) + 1 + len(READINGS)
+    with run_folder(out) as tmp, progress.phase("figures", figures, "sets") as phase:
         if opt_study is not None:
             write_json(tmp / "study.json", opt_study)
             for key, rd in opt_study["readings"].items():
                 OS.landscape_figure(rd, tmp / f"landscape_{key}.png")
+                phase.advance()
         if controllers is not None:
             write_json(tmp / "controllers.json", controllers)
             for sc, final in compared.items():
                 save_overlays(final, tmp, stem=f"compare_{sc}".replace("-", "_"))
+                phase.advance()
         if hw is not None:
             write_json(tmp / "hardware.json", hw)
         save_figures(results[("printed", "ode45 default")], tmp)
+        phase.advance()
         for reading in READINGS:
             sub = tmp / "readings" / reading.key
             sub.mkdir(parents=True)
             save_figures(results[(reading.key, "converged")], sub)
+            phase.advance()
         write_json(tmp / "summary.json", summary)
         (tmp / "report.md").write_text(_report(summary, rows, opt_study, controllers, hw),
                                        encoding="utf-8")
