@@ -21,6 +21,8 @@ Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for bot
     each tuned by BCMO and by CMA-ES with 550 evaluations of RMS(e_F4), then simulated;
 (f) a robustness study of 4,096 runs of the paper's case (K, B and the masses uniform
     within +-20 %): here, and on a two-worker Dask LocalCluster on the same machine;
+(g) the controller at 1 kHz with one sample of delay against the continuous loop, at
+    rtol = atol = 1e-6, and (for the dependence on the tolerance) at 1e-7, 1e-8, 1e-10;
 
 and prints each time with the ratio (c)/(a). Compilation is measured apart, in fresh
 processes: one ``exoarm.simulate`` with an empty kernel cache (compiles what a single
@@ -191,6 +193,20 @@ def main() -> None:
                                        lambda: exoarm.simulate(sampled, metrics="forces"),
                                        rep * 3, 1)
     g_steps = exoarm.simulate(sampled, metrics="forces").stats
+    # the same at the finer tolerances: the sampled loop steps onto each of the 20,000
+    # ticks (7 evaluations each with dopri5) whatever the tolerance, the continuous run
+    # takes more steps as it tightens, so the ratio depends on the tolerance
+    g_fine = {}
+    for tol, m in {**finer, 1e-10: exoarm.load_model(
+            "paper2023", {"solver.rtol": 1e-10, "solver.atol": 1e-10})}.items():
+        ms = m.with_overrides({"control_loop.rate_hz": 1000.0,
+                               "control_loop.delay_samples": 1})
+        exoarm.simulate(ms, metrics="forces")
+        cont, _, samp, _ = _interleaved(lambda m=m: exoarm.simulate(m, metrics="forces"),
+                                        lambda ms=ms: exoarm.simulate(ms, metrics="forces"),
+                                        rep, 1)
+        g_fine[tol] = (samp / cont, exoarm.simulate(m, metrics="forces").stats.nfev,
+                       exoarm.simulate(ms, metrics="forces").stats.nfev)
 
     cores = os.cpu_count()
     print(f"exoarm benchmark, {cores} cores, Python {sys.version.split()[0]}")
@@ -231,6 +247,9 @@ def main() -> None:
     print(f"(g) 1 kHz loop, one sample of delay: median {1e3 * g_med:8.2f} ms, "
           f"{g_med / ga_med:.1f} x the continuous run (a) timed among them  [target <= 2]; "
           f"{g_steps.naccept} steps ({r.stats.naccept} continuous), {g_steps.nfev} evaluations")
+    for tol, (ratio, n_cont, n_samp) in g_fine.items():
+        print(f"(g) the same at rtol = atol = {tol:g}: {ratio:.1f} x the continuous run; "
+              f"{n_samp} evaluations against {n_cont}")
     print(f"ratio (c)/(a) = {c_med / a_med:.0f}   [target >= 200]")
     d8 = d_fine[1e-8][0]
     print(f"targets: (c)/(a) >= 200 -> {'met' if c_med / a_med >= 200 else 'missed'}; "
