@@ -5,6 +5,8 @@ The appendix's closed forms are typed in here independently of the chain code.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -144,15 +146,11 @@ def test_compose_dh_is_the_matrix_product_of_eq_1():
         np.testing.assert_allclose(got[9:], want[:3, 3], atol=1e-12)
 
 
-@pytest.mark.parametrize("n, ny", [(1, 2), (2, 4), (3, 6), (3, 7), (4, 8), (5, 10), (6, 12),
-                                   (7, 14)])
-def test_joint_trig_of_one_run_four_joints_at_a_time_matches_one_at_a_time(n, ny):
-    """One run's joint cos/sin, 4 joints per vector (with a one-by-one tail where the
-    state is short), are bit for bit the one-joint-at-a-time values, in their slots;
-    an angle beyond the polynomial's range (the C library's) among them too."""
+@functools.cache
+def _trig_kernels():
+    """joint_trig as a one-run state gets it, and one joint at a time (compiled once)."""
     import numba
 
-    from exoarm.layout import W_CS, W_SIZE
     from exoarm.physics.kinematics import _joint_trig_each, joint_trig
 
     @numba.njit
@@ -163,6 +161,18 @@ def test_joint_trig_of_one_run_four_joints_at_a_time_matches_one_at_a_time(n, ny
     def each(y, n, w):
         _joint_trig_each(y, n, w)
 
+    return across, each
+
+
+@pytest.mark.parametrize("n, ny", [(1, 2), (2, 4), (3, 6), (3, 7), (4, 8), (5, 10), (6, 12),
+                                   (7, 14)])
+def test_joint_trig_of_one_run_four_joints_at_a_time_matches_one_at_a_time(n, ny):
+    """One run's joint cos/sin, 4 joints per vector (with a one-by-one tail where the
+    state is short), are bit for bit the one-joint-at-a-time values, in their slots;
+    an angle beyond the polynomial's range (the C library's) among them too."""
+    from exoarm.layout import W_CS, W_SIZE
+
+    across, each = _trig_kernels()
     rng = np.random.default_rng(n * 100 + ny)
     y = rng.uniform(-7.0, 7.0, ny)
     y[n - 1] = 3.0e6  # |x| >= 2^19: the C library's sin and cos
