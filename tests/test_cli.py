@@ -39,7 +39,7 @@ def test_simulate_writes_its_signals_as_csv_to_the_last_digit(tmp_path):
     assert p.returncode == 0, p.stderr
     assert sorted(x.name for x in out.iterdir()) == ["model.json", "signals.csv",
                                                      "summary.json"]
-    table = pd.read_csv(out / "signals.csv", index_col="t")
+    table = pd.read_csv(out / "signals.csv", index_col="t")  # pandas reads back every bit
     ref = exoarm.simulate(exoarm.load_model("paper2023", {"scenario.T": 0.5})).to_pandas()
     assert list(table.columns) == list(ref.columns) and len(table) == 501
     np.testing.assert_array_equal(table.index.to_numpy(), ref.index.to_numpy())

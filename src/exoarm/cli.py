@@ -128,11 +128,12 @@ def cmd_optimize(args: argparse.Namespace) -> int:
               f"({result.evaluations} evaluations, {result.simulated} simulated now, "
               f"{result.wall_time:.1f} s)")
         if check:
-            print(f"the same point at solver.rtol = solver.atol = {TIGHT:g}: "
-                  f"{objective.text} = {check['objective']:.6g} (tuned at rtol = "
-                  f"{model.solver.rtol:g}, atol = {model.solver.atol:g}; --set "
-                  f"solver.rtol={TIGHT:g} --set solver.atol={TIGHT:g} tunes at that "
-                  "tolerance)")
+            value = (f"the run failed ({check['failed']})" if "failed" in check
+                     else f"{objective.text} = {check['objective']:.6g}")
+            print(f"the same point at solver.rtol = {check['rtol']:g}, solver.atol = "
+                  f"{check['atol']:g}: {value} (tuned at rtol = {model.solver.rtol:g}, "
+                  f"atol = {model.solver.atol:g}; --set solver.rtol={TIGHT:g} --set "
+                  f"solver.atol={TIGHT:g} tunes at that tolerance)")
         print(f"wrote {out}/")
     return 0
 
@@ -144,18 +145,22 @@ looser one (the optimization study's converged tolerance for the paper's objecti
 
 def _tight_check(model: Any, variables: Any, objective: Any,
                  result: Any) -> dict[str, float] | None:
-    """The best point's objective again at rtol = atol = :data:`TIGHT`, if the run was
-    tuned with adaptive steps at a looser tolerance (not for robust objectives)."""
+    """The best point's objective again with rtol and atol at most :data:`TIGHT`, if the
+    run was tuned with adaptive steps at a looser tolerance (not for robust objectives,
+    nor when the tolerances are among the variables)."""
     from exoarm.optimization.evaluator import Evaluator
 
     solver = model.solver
     if (objective.robust or solver.step_control != "adaptive"
-            or max(solver.rtol, solver.atol) <= TIGHT):
+            or max(solver.rtol, solver.atol) <= TIGHT
+            or any(v.path.startswith("solver.") for v in variables)):
         return None
-    tight = model.with_overrides({"solver.rtol": TIGHT, "solver.atol": TIGHT})
+    rtol, atol = min(solver.rtol, TIGHT), min(solver.atol, TIGHT)
+    tight = model.with_overrides({"solver.rtol": rtol, "solver.atol": atol})
     with Evaluator(tight, variables, objective, workers=1) as ev:
         e = ev.evaluate([list(result.best.values())])[0]
-    return {"rtol": TIGHT, "atol": TIGHT, "objective": e.objective}
+    return {"rtol": rtol, "atol": atol, "objective": e.objective,
+            **({"failed": e.message or f"status {e.status}"} if e.status != 0 else {})}
 
 
 def _report(args: argparse.Namespace, default_out: Path, name: str, result: dict,

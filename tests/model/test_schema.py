@@ -107,6 +107,20 @@ def test_a_boolean_or_a_broken_component_file_is_named_as_written(paper, tmp_pat
         exoarm.load_model("paper2023", {"model.components": [str(broken)]})
     assert str(exc.value).endswith("model.components.1: ctl.py: SyntaxError: expected ':' "
                                    "(line 3)")
+    with pytest.raises(ModelError, match="expected an integer, got false"):
+        paper.with_overrides({"solver.substeps": False})
+
+
+def test_a_syntax_error_in_a_module_a_component_file_imports_names_that_module(
+        tmp_path, monkeypatch):
+    monkeypatch.syspath_prepend(str(tmp_path))
+    (tmp_path / "helper_with_typo.py").write_text("x = 1\ny = (\n")
+    user = tmp_path / "ctl2.py"
+    user.write_text("import helper_with_typo\n")
+    with pytest.raises(ModelError) as exc:
+        exoarm.load_model("paper2023", {"model.components": [str(user)]})
+    msg = str(exc.value)
+    assert "ctl2.py: SyntaxError: " in msg and msg.endswith("(helper_with_typo.py, line 2)")
 
 
 def test_any_chain_of_one_to_seven_joints_loads(tmp_path):

@@ -181,6 +181,27 @@ def test_optimize_writes_its_run_folder(tmp_path):
                                          "objective": pytest.approx(again, rel=1e-12)}
 
 
+def test_the_check_at_a_tight_tolerance_never_loosens_one():
+    from types import SimpleNamespace
+
+    from exoarm.cli import _tight_check
+
+    model = exoarm.load_model("planar2", {"scenario.T": 1.0, "solver.rtol": 1e-9,
+                                          "solver.atol": 1e-6})
+    variables = parse_variables("controller.H1=0:20")
+    objective = parse_objective("rms_eF_all", len(model.cuffs))
+    result = SimpleNamespace(best={"controller.H1": 5.0})
+    check = _tight_check(model, variables, objective, result)
+    assert (check["rtol"], check["atol"]) == (1e-9, 1e-8) and "failed" not in check
+    again = exoarm.simulate(model.with_overrides({"solver.atol": 1e-8,
+                                                  "controller.H1": 5.0}))
+    assert check["objective"] == pytest.approx(again.metrics.rms_eF_all, rel=1e-12)
+    tight = model.with_overrides({"solver.atol": 1e-9})
+    assert _tight_check(tight, variables, objective, result) is None
+    tuned_tol = parse_variables("solver.rtol=1e-6:1e-3")
+    assert _tight_check(model, tuned_tol, objective, result) is None
+
+
 def test_optimize_rejects_bad_variables(tmp_path):
     for vars_, msg in [("controller.H9=1:2", "controller.H9"),
                        ("dynamics.variant=1:2", "dynamics.variant"),

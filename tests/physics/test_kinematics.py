@@ -164,8 +164,8 @@ def _trig_kernels():
     return across, each
 
 
-@pytest.mark.parametrize("n, ny", [(1, 2), (2, 4), (3, 6), (3, 7), (4, 8), (5, 10), (6, 12),
-                                   (7, 14)])
+@pytest.mark.parametrize("n, ny", [(1, 2), (2, 4), (3, 6), (3, 7), (4, 8), (5, 6), (5, 10),
+                                   (6, 7), (6, 12), (7, 14)])
 def test_joint_trig_of_one_run_four_joints_at_a_time_matches_one_at_a_time(n, ny):
     """One run's joint cos/sin, 4 joints per vector (with a one-by-one tail where the
     state is short), are bit for bit the one-joint-at-a-time values, in their slots;

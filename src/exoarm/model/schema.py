@@ -67,6 +67,12 @@ MOVED = {"controller.a": "desired_force.a", "controller.b": "desired_force.b",
 _PI_RE = re.compile(r"^\s*([+-]?\s*\d*\.?\d*)\s*\*?\s*pi\s*(?:/\s*(\d+\.?\d*))?\s*$")
 
 
+
+def _written(value: Any) -> str:
+    """A value as a model file writes it (TOML's true and false, not Python's)."""
+    return str(value).lower() if isinstance(value, bool) else repr(value)
+
+
 class Checker:
     """Validators that raise one-line errors starting with the origin (file name)."""
 
@@ -94,8 +100,8 @@ class Checker:
         return raw[key]
 
     def number(self, value: Any, path: str, *, angle: bool = False) -> float:
-        if isinstance(value, bool):  # in TOML's spelling, as the user wrote it
-            raise self.fail(path, f"expected a number, got {str(value).lower()}")
+        if isinstance(value, bool):
+            raise self.fail(path, f"expected a number, got {_written(value)}")
         if angle and isinstance(value, str):
             value = self._parse_pi(value, path)
         if not isinstance(value, int | float):
@@ -133,7 +139,7 @@ class Checker:
 
     def integer(self, value: Any, path: str, lo: int, hi: int) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise self.fail(path, f"expected an integer, got {value!r}")
+            raise self.fail(path, f"expected an integer, got {_written(value)}")
         if not lo <= value <= hi:
             raise self.fail(path, f"must be in {lo}..{hi}, got {value}")
         return value

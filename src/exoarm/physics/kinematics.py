@@ -42,6 +42,7 @@ def origin(w: np.ndarray, k: int, i: int) -> float:
 
 def joint_trig(y: np.ndarray, n: int, w: np.ndarray) -> None:
     """cos and sin of the joint angles y[0..n-1], the only trigonometry of a state."""
+    _joint_trig_each(y, n, w)  # from Python; compiled code takes the overload below
 
 
 @overload(joint_trig, jit_options=INLINE)

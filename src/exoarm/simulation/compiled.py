@@ -227,23 +227,21 @@ def prepare_any(dispatcher: Any, candidates: Sequence[tuple[tuple, str]]) -> tup
     """
     why = ""
     sys_ = candidates[0][0][0]
-    notice = ""  # said once a later candidate compiles: an error in every mode is not
-    for i, (args, what) in enumerate(candidates):  # a question of vectors
+    said = False  # the notice comes once a later candidate compiles, naming it: an error
+    for args, what in candidates:  # in every mode is not a question of vectors
         key = (sys_, dispatcher, tuple(numba.typeof(a) for a in args))
         if key in _SCALAR_ONLY:
             why = why or _SCALAR_ONLY[key]
+            said = True  # a combination met before was reported then
             continue
         try:
             prepare(dispatcher, args, what)
         except TypingError as exc:
             _SCALAR_ONLY[key] = _first_line(exc)
             why = why or _SCALAR_ONLY[key]
-            if i + 1 < len(candidates) and not notice:
-                notice = (f"exoarm: not for 4-lane vectors: {_user_parts(sys_)} "
-                          f"({_SCALAR_ONLY[key]}); running {candidates[i + 1][1]} kernels "
-                          "instead (see exoarm.vec)")
             continue
-        if notice and not quiet:
-            print(notice, file=sys.stderr, flush=True)
+        if why and not said and not quiet:
+            print(f"exoarm: not for 4-lane vectors: {_user_parts(sys_)} ({why}); running "
+                  f"{what} kernels instead (see exoarm.vec)", file=sys.stderr, flush=True)
         return args
     raise ModelError(f"{_user_parts(sys_)}: does not compile: {why}")
