@@ -70,12 +70,12 @@ def load_plugins(paths: list[str] | tuple[str, ...], origin: str = "model") -> N
             spec.loader.exec_module(module)
         except Exception as exc:  # a user's file: report it in one line
             del sys.modules[name]
+            text = str(exc)
             if isinstance(exc, SyntaxError):  # its line, and its file if another one
-                other = exc.filename and Path(exc.filename).resolve() != Path(key)
-                text = (f"{exc.msg} ({Path(exc.filename).name if other else 'line'}"
-                        f"{', line ' if other else ' '}{exc.lineno})")
-            else:
-                text = str(exc)
+                at = f"line {exc.lineno}"
+                if exc.filename and Path(exc.filename).resolve() != Path(key):
+                    at = f"{Path(exc.filename).name}, {at}"
+                text = f"{exc.msg} ({at})"
             raise ModelError(f"{where}: {file.name}: {type(exc).__name__}: {text}"
                              ) from None
         _LOADED[key] = name

@@ -67,7 +67,6 @@ MOVED = {"controller.a": "desired_force.a", "controller.b": "desired_force.b",
 _PI_RE = re.compile(r"^\s*([+-]?\s*\d*\.?\d*)\s*\*?\s*pi\s*(?:/\s*(\d+\.?\d*))?\s*$")
 
 
-
 def _written(value: Any) -> str:
     """A value as a model file writes it (TOML's true and false, not Python's)."""
     return str(value).lower() if isinstance(value, bool) else repr(value)

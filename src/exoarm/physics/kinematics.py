@@ -53,13 +53,19 @@ def _ov_joint_trig(y, n, w):
 
 
 @jit
+def _put_trig(w: np.ndarray, j: int, s: float, c: float) -> None:
+    """Store joint j's sine and cosine in the workspace (cos at W_CS + 2 j, sin next)."""
+    st(w, W_CS + 2 * j, c)
+    st(w, W_CS + 2 * j + 1, s)
+
+
+@jit
 def _joint_trig_each(y: np.ndarray, n: int, w: np.ndarray) -> None:
     """:func:`joint_trig` one joint at a time (a joint's slot holds a float, or a vector
     of 4 runs' angles)."""
     for j in range(n):
         s, c = sincos(ld(y, j))
-        st(w, W_CS + 2 * j, c)
-        st(w, W_CS + 2 * j + 1, s)
+        _put_trig(w, j, s, c)
 
 
 @jit
@@ -73,13 +79,11 @@ def _joint_trig_across(y: np.ndarray, n: int, w: np.ndarray) -> None:
     while j < n and j + WIDTH <= y.shape[0]:
         s, c = sincos(load(y, j))
         for i in range(min(WIDTH, n - j)):
-            st(w, W_CS + 2 * (j + i), lane(c, i))
-            st(w, W_CS + 2 * (j + i) + 1, lane(s, i))
+            _put_trig(w, j + i, lane(s, i), lane(c, i))
         j += WIDTH
     while j < n:
         s, c = sincos(y[j])
-        st(w, W_CS + 2 * j, c)
-        st(w, W_CS + 2 * j + 1, s)
+        _put_trig(w, j, s, c)
         j += 1
 
 
