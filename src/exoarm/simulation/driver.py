@@ -28,8 +28,8 @@ bit for bit the same alone, in a batch, in any lane.
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 
-import numba
 import numpy as np
 from numba.extending import overload
 
@@ -456,13 +456,27 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
                 _idle(l, LS, PL, Y, K, V, ny)
 
 
-@numba.njit(cache=True, parallel=True, error_model="numpy", nogil=True)
-def batch(sys, z, zs, P, acc, cnt, info, status, threads, Q):
-    """Every row of P (nothing stored): ``threads`` threads, each :func:`run_rows` with
-    lanes(z) lanes, taking the next row not yet taken until none is left."""
-    B = P.shape[0]
-    n = max(1, min(threads, (B + lanes(z) - 1) // lanes(z)))
-    counter = np.zeros(1, dtype=np.int64)
-    dummy = np.zeros((1, 1, 1))
-    for _ in numba.prange(n):
-        run_rows(sys, z, zs, P, False, dummy, acc, cnt, info, status, counter, Q)
+def batch_args(sys, z, zs, P: np.ndarray, acc: np.ndarray, cnt: np.ndarray,
+               info: np.ndarray, status: np.ndarray, Q: np.ndarray) -> tuple:
+    """The arguments of :func:`run_rows` for every row of P, nothing stored: z and zs as
+    there, a fresh row counter that the threads of :func:`batch` share."""
+    return (sys, z, zs, P, False, np.zeros((1, 1, 1)), acc, cnt, info, status,
+            np.zeros(1, dtype=np.int64), Q)
+
+
+def batch(args: tuple, threads: int) -> None:
+    """Run :func:`run_rows` with ``args`` (from :func:`batch_args`) on up to ``threads``
+    threads, as many as have rows to take (4 to a thread in lanes).
+
+    The kernel releases the GIL, so Python threads run it side by side; each takes the
+    next row not yet taken (the shared counter) until none is left. A batch and a single
+    run thus share one compiled kernel per mode: one run per thread is the single run's.
+    """
+    width = 1 if isinstance(args[1], float) else WIDTH
+    n = max(1, min(threads, -(-args[3].shape[0] // width)))
+    if n == 1:
+        run_rows(*args)
+        return
+    with ThreadPoolExecutor(max_workers=n) as pool:
+        for job in [pool.submit(run_rows, *args) for _ in range(n)]:
+            job.result()

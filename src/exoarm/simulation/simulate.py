@@ -219,28 +219,24 @@ def simulate_batch(model: Model,
         Pg = np.ascontiguousarray(P[idx])
         out = (np.zeros((len(idx), L.ACC_SIZE)), np.zeros((len(idx), L.CNT_SIZE), np.int64),
                np.zeros((len(idx), 2)), np.full(len(idx), -1, dtype=np.int64))
-        rest = (Pg, *out, threads, Q)
-        candidates = [((sys, 0.0, VECTOR, *rest), "one-run-per-thread"),
+        rest = driver.batch_args(sys, 0.0, 0.0, Pg, *out, Q)[3:]
+        candidates = [((sys, 0.0, VECTOR, *rest), "single run"),
                       ((sys, 0.0, 0.0, *rest), "one-instant")]
         in_vectors = ((sys, VECTOR, VECTOR, *rest), "batch")
         if lanes and (len(idx) > threads or (len(idx) <= 4 and threads <= 4
-                                             and ready(driver.batch, in_vectors[0])
-                                             and not ready(driver.batch, candidates[0][0]))):
+                                             and ready(driver.run_rows, in_vectors[0])
+                                             and not ready(driver.run_rows,
+                                                           candidates[0][0]))):
             # a small batch (an optimizer's single trial point too) goes one run per
             # thread, unless that means compiling a kernel when the lane kernel is at hand
             # (the same numbers either way)
             candidates.insert(0, in_vectors)
-        args = prepare_any(driver.batch, candidates)
+        args = prepare_any(driver.run_rows, candidates)
         in_lanes = in_lanes and args[1] is VECTOR
-        previous = numba.get_num_threads()
-        numba.set_num_threads(threads)
-        try:
-            t0 = time.perf_counter()
-            with _watch(progress, finished, out[3]):
-                driver.batch(*args)
-            wall += time.perf_counter() - t0
-        finally:
-            numba.set_num_threads(previous)
+        t0 = time.perf_counter()
+        with _watch(progress, finished, out[3]):
+            driver.batch(args, threads)
+        wall += time.perf_counter() - t0
         acc[idx], cnt[idx], info[idx], status[idx] = out
         finished += len(idx)
         if progress is not None:
@@ -288,14 +284,15 @@ def prepare_batches(model: Model) -> None:
     lanes and one run per thread, without running them: for a parent process whose
     workers would otherwise each compile the same kernels at once."""
     P = pack(model)[None, :]
-    rest = (P, np.zeros((1, L.ACC_SIZE)), np.zeros((1, L.CNT_SIZE), np.int64),
-            np.zeros((1, 2)), np.zeros(1, np.int64), 1, inertia_angles(model.n_joints))
+    rest = driver.batch_args(None, 0.0, 0.0, P, np.zeros((1, L.ACC_SIZE)),
+                             np.zeros((1, L.CNT_SIZE), np.int64), np.zeros((1, 2)),
+                             np.zeros(1, np.int64), inertia_angles(model.n_joints))[3:]
     sys = loop_choice(model, P[0])
-    prepare_any(driver.batch, [((sys, VECTOR, VECTOR, *rest), "batch"),
-                               ((sys, 0.0, VECTOR, *rest), "one-run-per-thread"),
-                               ((sys, 0.0, 0.0, *rest), "one-instant")])
-    prepare_any(driver.batch, [((sys, 0.0, VECTOR, *rest), "one-run-per-thread"),
-                               ((sys, 0.0, 0.0, *rest), "one-instant")])
+    prepare_any(driver.run_rows, [((sys, VECTOR, VECTOR, *rest), "batch"),
+                                  ((sys, 0.0, VECTOR, *rest), "single run"),
+                                  ((sys, 0.0, 0.0, *rest), "one-instant")])
+    prepare_any(driver.run_rows, [((sys, 0.0, VECTOR, *rest), "single run"),
+                                  ((sys, 0.0, 0.0, *rest), "one-instant")])
 
 
 def _changes_choice(row: Mapping[str, Any]) -> bool:
