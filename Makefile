@@ -13,14 +13,21 @@ DEV := $(VENV)/.installed-dev
 
 .PHONY: reproduce test bench docs clean
 
+# pip byte-compiles what it installs one file at a time (half of the set-up's time);
+# compileall does it on every core, leaving out the packages' own test suites.
+PIP := $(BIN)/pip install --quiet --disable-pip-version-check --no-compile
+COMPILE := $(BIN)/python -m compileall -q -j 0 -x '/tests?/' $(VENV)/lib > /dev/null
+
 $(STAMP): requirements.lock pyproject.toml
 	$(PY) -m venv $(VENV)
-	$(BIN)/pip install --quiet --disable-pip-version-check -r requirements.lock
-	$(BIN)/pip install --quiet --disable-pip-version-check --no-deps -e .
+	$(PIP) -r requirements.lock
+	$(PIP) --no-deps -e .
+	$(COMPILE)
 	touch $(STAMP)
 
 $(DEV): $(STAMP) requirements-dev.lock
-	$(BIN)/pip install --quiet --disable-pip-version-check -r requirements-dev.lock
+	$(PIP) -r requirements-dev.lock
+	$(COMPILE)
 	touch $(DEV)
 
 reproduce: $(STAMP)
