@@ -98,7 +98,10 @@ def test_threads_simulate_every_row_exactly_once(paper, rng):
 
 def test_rows_of_other_components_and_structures_are_grouped(paper):
     model = paper.with_overrides({"scenario.T": 0.3})
-    rows = [{}, {"dynamics.variant": "rigid-body"}, {"cuffs.3.link": 4}, {}, {"cuffs.3.link": 4}]
+    # armature inductance adds the currents to the state: another structure (one that
+    # tests/simulation/test_simulate.py compiles too)
+    inductive = {"motors.La": [1e-4] * 4}
+    rows = [{}, {"dynamics.variant": "rigid-body"}, inductive, {}, inductive]
     b = exoarm.simulate_batch(model, rows, workers=2)
     for i, row in enumerate(rows):
         single = exoarm.simulate(model, overrides=row)

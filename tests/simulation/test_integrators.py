@@ -11,7 +11,10 @@ import exoarm
 from exoarm import dynamics
 from exoarm.dynamics import initial_state, rhs_function
 
-PASSIVE = {"cuffs": [], "arm.friction": [0.0, 0.0, 0.0, 0.0],
+# The arm alone: motors open-circuit throughout (t_switch = T), no friction, cuffs of zero
+# stiffness and damping (no force; the paper's structure, so its compiled loop is shared)
+PASSIVE = {**{f"cuffs.{c}.{f}": 0.0 for c in range(1, 5) for f in ("K", "B")},
+           "arm.friction": [0.0, 0.0, 0.0, 0.0],
            "scenario.t_switch": 20.0, "scenario.before_switch": "open",
            "scenario.theta0": [0.3, 1.0, -0.8, 0.5], "scenario.omega0": [0.5, -1.0, 2.0, 0.0]}
 
