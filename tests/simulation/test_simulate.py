@@ -64,6 +64,33 @@ def test_threads_simulate_every_row_exactly_once(paper, rng):
         np.testing.assert_array_equal(batch.rms_eF[i], single.metrics.rms_eF)
 
 
+def test_many_runs_go_in_lanes_and_each_is_the_run_alone(paper):
+    base = paper.with_overrides({"scenario.T": 0.4})
+    sampled = {"control_loop.rate_hz": 500.0, "control_loop.delay_samples": 1,
+               "control_loop.noise_std": 0.01}
+    models = [base.with_overrides({"controller.H1": h}) for h in (50.0, 101.0, 300.0)]
+    models += [base.with_overrides({"controller.H1": 200.0, "solver.refine": 4}),
+               base.with_overrides({"dynamics.variant": "rigid-body"}),
+               base.with_overrides({"controller.type": "pd-gravity"}),
+               base.with_overrides({"scenario.T": 0.3}),
+               base.with_overrides({**sampled, "controller.H1": 80.0}),
+               base.with_overrides({**sampled, "controller.H1": 120.0})]
+    many = exoarm.simulate_many(models)
+    for m, r in zip(models, many, strict=True):
+        alone = exoarm.simulate(m)
+        np.testing.assert_array_equal(r.states, alone.states)
+        assert r.metrics == alone.metrics and r.stats.nfev == alone.stats.nfev
+        assert (r.held is None) == (alone.held is None)
+        if r.held is not None:
+            np.testing.assert_array_equal(r.held, alone.held)
+    # the first four share one loop and grid (one lanes run), as do the two sampled ones;
+    # another dynamics, law or grid runs apart
+    walls = [r.stats.wall_time for r in many]
+    assert len({walls[i] for i in (0, 1, 2, 3)}) == 1 and walls[7] == walls[8]
+    assert len({walls[0], walls[4], walls[5], walls[6], walls[7]}) == 5
+    assert many[0].metrics != many[1].metrics  # the lanes hold different runs
+
+
 def test_batch_equals_single_runs(paper):
     gains = [(101.0, 343.0), (20.0, 450.0), (300.0, 10.0)]
     batch = exoarm.simulate_batch(paper, [{"controller.H1": h1, "controller.H2": h2}

@@ -18,10 +18,11 @@ import numpy as np
 from exoarm.figures import save_figures, save_overlays
 from exoarm.metrics import rms
 from exoarm.model.load import load_model
+from exoarm.model.params import Model
 from exoarm.progress import QUIET, Progress
 from exoarm.runfolder import run_folder, write_json
 from exoarm.simulation.result import SimulationResult
-from exoarm.simulation.simulate import simulate
+from exoarm.simulation.simulate import simulate_many
 
 PAPER_RMS_EF4 = 0.46           # N, Section 4
 PAPER_GAINS = (101.0, 343.0)   # H1, H2 of Table 2
@@ -48,7 +49,8 @@ READINGS = (
 )
 
 
-def _run(model_name: str, reading: Reading, tol: str) -> SimulationResult:
+def _model(model_name: str, reading: Reading, tol: str) -> Model:
+    """The paper's case under one reading and tolerance."""
     rtol, atol = TOLERANCES[tol]
     overrides: dict[str, Any] = {"cuffs.3.axis": reading.axis3,
                                  "dynamics.variant": reading.variant,
@@ -57,7 +59,7 @@ def _run(model_name: str, reading: Reading, tol: str) -> SimulationResult:
                                  "controller.H2": PAPER_GAINS[1]}
     if tol == "ode45 default":
         overrides["solver.refine"] = 4  # also sample where ode45 itself would output
-    return simulate(load_model(model_name, overrides))
+    return load_model(model_name, overrides)
 
 
 def _claims(result: SimulationResult) -> dict[str, Any]:
@@ -166,22 +168,23 @@ def _reproduce(out: str | Path, model: str, study: str, sizes: dict[str, Any],
                workers: int | None, progress: Progress) -> dict[str, Any]:
     from exoarm.reports import optimization_study as OS
 
-    rows = []
-    results: dict[tuple[str, str], SimulationResult] = {}
-    with progress.phase("the paper's run under each reading",
-                        len(READINGS) * len(TOLERANCES)) as phase:
-        for reading in READINGS:
-            for tol in TOLERANCES:
-                result = _run(model, reading, tol)
-                results[(reading.key, tol)] = result
-                rows.append({"reading": reading.key, "label": reading.label, "tol": tol,
-                             "rtol": TOLERANCES[tol][0], "atol": TOLERANCES[tol][1],
-                             "claims": _claims(result),
-                             "wall_time_s": result.stats.wall_time,
-                             "compile_time_s": result.stats.compile_time})
-                phase.advance()
     opt_study = (OS.run_study(model, list(READINGS), sizes[study], workers, progress)
                  if sizes[study] else None)
+    # after the study, whose lane kernels these runs share (4 to a vector; each lane is
+    # bit for bit the run alone), so that no single-run kernel is compiled for them
+    cases = [(reading, tol) for reading in READINGS for tol in TOLERANCES]
+    rows = []
+    results: dict[tuple[str, str], SimulationResult] = {}
+    with progress.phase("the paper's run under each reading", len(cases)) as phase:
+        runs = simulate_many([_model(model, reading, tol) for reading, tol in cases])
+        for (reading, tol), result in zip(cases, runs, strict=True):
+            results[(reading.key, tol)] = result
+            rows.append({"reading": reading.key, "label": reading.label, "tol": tol,
+                         "rtol": TOLERANCES[tol][0], "atol": TOLERANCES[tol][1],
+                         "claims": _claims(result),
+                         "wall_time_s": result.stats.wall_time,
+                         "compile_time_s": result.stats.compile_time})
+            phase.advance()
     controllers, compared = run_comparison(model, study, workers, progress)
     from exoarm.reports import hardware
 
@@ -503,6 +506,9 @@ def _report(summary: dict[str, Any], rows: list[dict[str, Any]],
            f"_{kind}.png)\n" for sc in COMPARE_SCENARIOS
            for kind in ("angles", "forces")] if controllers else []),
         "## Runs",
+        "",
+        "The runs of each arm dynamics (printed M, Lagrangian M) go four to a vector in "
+        "SIMD lanes, each lane bit for bit the run alone; the wall time is the four's.",
         "",
         "| Reading | Tolerance | RMS(e_F) links 1..4 (N) | evaluations | wall (s) |",
         "|---|---|---|---|---|",

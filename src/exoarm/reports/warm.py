@@ -1,11 +1,12 @@
 """Compile, in a second process, the kernels a long job will need later.
 
-``exoarm reproduce`` spends its first minute on single runs, one core busy; the lane
-kernels of its study and comparison take 20 to 30 s each to compile. A child process
-started at the beginning (``python -m exoarm.reports.warm MODEL``) compiles them on the
-idle core into the shared kernel cache, in the order the job needs them; the job then
-loads them instead of compiling. Nothing depends on it: a kernel the child has not
-finished is compiled by the job as before, with the same result.
+``exoarm reproduce`` starts by compiling the lane kernel of its first reading (the
+printed arm dynamics), one core busy; the lane kernels of its other dynamics and of its
+comparison take 20 to 40 s each to compile. A child process started at the beginning
+(``python -m exoarm.reports.warm MODEL``) compiles those on the idle core into the
+shared kernel cache, in the order the job needs them; the job then loads them instead of
+compiling. Nothing depends on it: a kernel the child has not finished is compiled by the
+job as before, with the same result.
 """
 
 from __future__ import annotations
@@ -16,8 +17,9 @@ TINY = {"scenario.T": 0.01, "solver.dt": 0.01}
 
 
 def warm(model_name: str) -> None:
-    """The lane kernels of the study (printed and Lagrangian dynamics), then those of
-    the comparison's law with a state of its own (admittance) and its single run."""
+    """The lane kernels of the study's Lagrangian dynamics, then those of the
+    comparison's law with a state of its own (admittance) and its single run; last the
+    printed dynamics' lanes, which the job compiles itself first (here a load, normally)."""
     from exoarm.model.load import load_model
     from exoarm.reports.optimization_study import STUDY_TOL
     from exoarm.simulation import compiled
@@ -25,12 +27,13 @@ def warm(model_name: str) -> None:
 
     compiled.quiet = True
     rows = [{}] * 8  # more rows than threads: the lane kernel
-    for variant in ("paper", "rigid-body"):
-        m = load_model(model_name, {"dynamics.variant": variant, **STUDY_TOL, **TINY})
-        simulate_batch(m, rows, metrics="forces")
+    m = load_model(model_name, {"dynamics.variant": "rigid-body", **STUDY_TOL, **TINY})
+    simulate_batch(m, rows, metrics="forces")
     m = load_model(model_name, {"controller.type": "admittance", **STUDY_TOL, **TINY})
     simulate_batch(m, rows, metrics="forces")
     simulate(m)
+    m = load_model(model_name, {"dynamics.variant": "paper", **STUDY_TOL, **TINY})
+    simulate_batch(m, rows, metrics="forces")
 
 
 def start(model_name: str):

@@ -75,43 +75,94 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
     """
     if overrides:
         model = model.with_overrides(overrides)
-    N = int(round(model.scenario.T / model.solver.dt))
+    return simulate_many([model], check=check, metrics=metrics)[0]
+
+
+def simulate_many(models: Sequence[Model], *, check: bool = True,
+                  metrics: str = "all") -> list[SimulationResult]:
+    """Simulate several models' scenarios, each result as :func:`simulate` gives it.
+
+    Models that share a compiled loop (component types, structure) and an output grid run
+    together, four at a time in SIMD lanes on one thread, each lane bit for bit the run
+    that :func:`simulate` makes alone; a model that shares them with no other runs alone.
+    Each result's ``stats.wall_time`` is then that of its group's run.
+
+    Parameters
+    ----------
+    models : sequence of Model
+        The runs.
+    check, metrics
+        As in :func:`simulate`.
+
+    Returns
+    -------
+    list of SimulationResult
+        In the order of ``models``.
+    """
+    flag = _metrics_flag(metrics)
+    runs = []
+    groups: dict[tuple, list[int]] = {}
+    for i, model in enumerate(models):
+        N = int(round(model.scenario.T / model.solver.dt))
+        n = model.n_joints
+        # the states and times of the grid (the output signals are checked when asked for)
+        require(8.0 * (N + 1) * (1 + 3 * n),
+                f"scenario.T / solver.dt: {N + 1:.4g} output samples")
+        p = pack(model)
+        p[L.ALL_METRICS] = flag
+        # a sampled loop also stores the command held at each sample (U, u_C, law rate)
+        held = 3 * n if model.control_loop.discrete else 0
+        runs.append((model, p, held))
+        # lanes share the loop's code and the structure columns (law and scenario codes,
+        # the sampled loop's switch: ``layout.STRUCTURE``), and the grid
+        key = (loop_choice(model, p), p[L.STRUCTURE].tobytes(), N, held)
+        groups.setdefault(key, []).append(i)
+    results: list[SimulationResult] = [None] * len(runs)  # type: ignore[list-item]
+    for (sys, _, N, held), idx in groups.items():
+        P = np.stack([runs[i][1] for i in idx])
+        B, ny = len(idx), int(P[0, L.N_STATE])
+        Y = np.full((B, N + 1, ny + held), np.nan)
+        acc = np.zeros((B, L.ACC_SIZE))
+        cnt = np.zeros((B, L.CNT_SIZE), dtype=np.int64)
+        info = np.zeros((B, 2))
+        status = np.full(B, -1, dtype=np.int64)
+        rest = (P, True, Y, acc, cnt, info, status, np.zeros(1, dtype=np.int64),
+                inertia_angles(int(P[0, L.N_JOINTS])))
+        candidates = [((sys, 0.0, VECTOR, *rest), "single run"),
+                      ((sys, 0.0, 0.0, *rest), "one-instant")]
+        if B > 1:
+            candidates.insert(0, ((sys, VECTOR, VECTOR, *rest), "batch"))
+        t0 = time.perf_counter()
+        args = prepare_any(driver.run_rows, candidates)
+        compile_time = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        driver.run_rows(*args)
+        wall = time.perf_counter() - t0
+        for k, i in enumerate(idx):
+            results[i] = _result(runs[i][0], P[k], Y[k], held, acc[k], cnt[k], info[k],
+                                 int(status[k]), check, wall, compile_time)
+    return results
+
+
+def _result(model: Model, p: np.ndarray, Y: np.ndarray, held: int, acc: np.ndarray,
+            cnt: np.ndarray, info: np.ndarray, st: int, check: bool, wall: float,
+            compile_time: float) -> SimulationResult:
+    """One finished run's result from its packed vector, stored grid and counters."""
     n, nc = model.n_joints, len(model.cuffs)
-    # the states and times of the grid (the output signals are checked when asked for)
-    require(8.0 * (N + 1) * (1 + 3 * n), f"scenario.T / solver.dt: {N + 1:.4g} output samples")
-    P = pack(model)[None, :]
-    P[0, L.ALL_METRICS] = _metrics_flag(metrics)
-    ny = int(P[0, L.N_STATE])
-    # a sampled loop also stores the command held at each sample (U, u_C, law rate)
-    held = 3 * n if model.control_loop.discrete else 0
-    Y = np.full((1, N + 1, ny + held), np.nan)
-    acc = np.zeros((1, L.ACC_SIZE))
-    cnt = np.zeros((1, L.CNT_SIZE), dtype=np.int64)
-    info = np.zeros((1, 2))
-    status = np.full(1, -1, dtype=np.int64)
-    rest = (P, True, Y, acc, cnt, info, status, np.zeros(1, dtype=np.int64),
-            inertia_angles(model.n_joints))
-    sys = loop_choice(model, P[0])
-    t0 = time.perf_counter()
-    args = prepare_any(driver.run_rows, [((sys, 0.0, VECTOR, *rest), "single run"),
-                                         ((sys, 0.0, 0.0, *rest), "one-instant")])
-    compile_time = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    driver.run_rows(*args)
-    wall = time.perf_counter() - t0
-    st = int(status[0])
-    message = _message(model, st, info[0])
-    if st == L.NOT_POSITIVE_DEFINITE and info[0, 0] < 0.0:
+    ny = Y.shape[1] - held
+    N = Y.shape[0] - 1
+    message = _message(model, st, info)
+    if st == L.NOT_POSITIVE_DEFINITE and info[0] < 0.0:
         raise ModelError(f"{model.name}: {message}")
     if st != L.OK and check:
         raise SimulationError(f"{model.name}: {message}")
-    metrics = (_metrics(acc[0], P[0], n, nc) if st == L.OK else failed_metrics(n, nc))
+    metrics = (_metrics(acc, p, n, nc) if st == L.OK else failed_metrics(n, nc))
     return SimulationResult(
-        model=model, t=np.linspace(0.0, model.scenario.T, N + 1), states=Y[0, :, :ny],
-        held=Y[0, :, ny:] if held else None, metrics=metrics,
-        stats=SolverStats(method=model.solver.method, nfev=int(cnt[0, L.CNT_NFEV]),
-                          naccept=int(cnt[0, L.CNT_NACCEPT]),
-                          nreject=int(cnt[0, L.CNT_NREJECT]), status=st, message=message,
+        model=model, t=np.linspace(0.0, model.scenario.T, N + 1), states=Y[:, :ny],
+        held=Y[:, ny:] if held else None, metrics=metrics,
+        stats=SolverStats(method=model.solver.method, nfev=int(cnt[L.CNT_NFEV]),
+                          naccept=int(cnt[L.CNT_NACCEPT]),
+                          nreject=int(cnt[L.CNT_NREJECT]), status=st, message=message,
                           wall_time=wall, compile_time=compile_time))
 
 
@@ -314,4 +365,4 @@ def _groups(model: Model, rows: list[dict[str, Any]],
     return [(loop_choice(models[k][0], P[models[k][1]]), np.array(v)) for k, v in keys.items()]
 
 
-__all__ = ["Metrics", "simulate", "simulate_batch"]
+__all__ = ["Metrics", "simulate", "simulate_batch", "simulate_many"]
