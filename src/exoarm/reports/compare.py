@@ -36,7 +36,7 @@ from exoarm.optimization.objectives import (
 from exoarm.progress import QUIET, Progress
 from exoarm.resources import require_rows
 from exoarm.simulation.result import SimulationResult
-from exoarm.simulation.simulate import simulate
+from exoarm.simulation.simulate import simulate_many
 
 LIBRARY = ("hybrid", "force-velocity", "pd-gravity", "impedance", "transparent", "admittance")
 SCENARIOS = ("step", "minimum-jerk", "sinusoid")
@@ -202,11 +202,15 @@ def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
     results: dict[str, SimulationResult] = {}
     entries: dict[str, Any] = {}
     with progress.phase(f"final runs {where}".strip(), len(models), "runs") as phase:
-        for c, m in models.items():
-            gains = (tuning[c]["BCMO"]["gains"] if tune else
-                     {p: v for p, v in m.controller.params.items()})
-            r = simulate(m, overrides={f"controller.{k}": v for k, v in gains.items()},
-                         check=False)
+        chosen = {c: (tuning[c]["BCMO"]["gains"] if tune else
+                      {p: v for p, v in m.controller.params.items()})
+                  for c, m in models.items()}
+        # the built-in laws share a loop: 4 to a vector, each lane the run alone
+        runs = simulate_many([m.with_overrides({f"controller.{k}": v
+                                                for k, v in chosen[c].items()})
+                              for c, m in models.items()], check=False)
+        for c, r in zip(models, runs, strict=True):
+            gains = chosen[c]
             results[c] = r
             mets = r.metrics.to_dict()
             entries[c] = {"gains": gains, "status": r.stats.status, "message": r.stats.message,
