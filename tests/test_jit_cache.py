@@ -1,5 +1,6 @@
 """The kernel cache key must cover every file that defines compiled kernels, and no
-file of the model layer: editing validation or messages recompiles nothing."""
+file of the model layer: editing validation or messages recompiles nothing; processes
+that write one kernel's cache entries at once must keep each other's."""
 
 from __future__ import annotations
 
@@ -26,3 +27,33 @@ def test_every_kernel_file_is_hashed():
 
 def test_cache_folder_is_keyed_by_source():
     assert _jit.numba.config.CACHE_DIR.endswith(f"numba-{_jit._source_hash()}")
+
+
+def _save_many(args: tuple[str, int, int]) -> None:
+    from numba.core.caching import IndexDataCacheFile
+
+    import exoarm._jit  # noqa: F401 (the spawned process installs the lock, as exoarm does)
+
+    folder, worker, count = args
+    cache = IndexDataCacheFile(folder, "kernel", "stamp")
+    for i in range(count):
+        cache.save((worker, i), f"code of {worker}/{i}")
+
+
+def test_processes_saving_one_kernels_entries_keep_every_entry(tmp_path):
+    # Numba's index update is read-modify-write: unlocked, two processes saving entries of
+    # one kernel at once drop each other's, or write into the same data file
+    import multiprocessing as mp
+
+    from numba.core.caching import IndexDataCacheFile
+
+    workers, count = 4, 40
+    with mp.get_context("spawn").Pool(workers) as pool:
+        pool.map(_save_many, [(str(tmp_path), w, count) for w in range(workers)])
+    cache = IndexDataCacheFile(str(tmp_path), "kernel", "stamp")
+    index = cache._load_index()
+    assert len(index) == workers * count
+    assert len(set(index.values())) == workers * count  # a data file each
+    for w in range(workers):
+        for i in range(count):
+            assert cache.load((w, i)) == f"code of {w}/{i}"

@@ -43,6 +43,46 @@ def _source_hash() -> str:
 CACHE_DIR = Path(os.environ.get("EXOARM_CACHE_DIR", Path.home() / ".cache" / "exoarm"))
 numba.config.CACHE_DIR = str(CACHE_DIR / f"numba-{_source_hash()}")
 
+
+def _serialize_cache_writes() -> None:
+    """Make Numba's cache writes safe between processes.
+
+    A kernel's cache entries (one per signature: every combination of components, one
+    lane or four) share one index file, which Numba updates by reading it, adding the
+    new entry and writing it back, and it names the new data file by the first number
+    that index does not use. Two processes that compile two signatures of one kernel
+    at once (``exoarm reproduce`` and its warm-up child, the test suite's workers, a
+    cluster's workers on one machine) can each drop the other's entry, or write their
+    machine code into the same data file: a later run then finds no entry, or the other
+    signature's code, and compiles again without a notice, for tens of seconds. An
+    exclusive lock on a file beside the index (POSIX ``flock``) makes each write one
+    step; nothing changes where ``fcntl`` is missing (Windows).
+    """
+    try:
+        import fcntl
+    except ImportError:
+        return
+    from numba.core.caching import IndexDataCacheFile
+
+    save = IndexDataCacheFile.save
+    if getattr(save, "_exoarm_locked", False):
+        return
+
+    def locked_save(self, key, data):
+        os.makedirs(os.path.dirname(self._index_path), exist_ok=True)
+        with open(self._index_path + ".lock", "a") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            try:
+                return save(self, key, data)
+            finally:
+                fcntl.flock(lock, fcntl.LOCK_UN)
+
+    locked_save._exoarm_locked = True
+    IndexDataCacheFile.save = locked_save
+
+
+_serialize_cache_writes()
+
 _OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True, "_nrt": False,
             "fastmath": False}
 

@@ -91,6 +91,25 @@ def test_many_runs_go_in_lanes_and_each_is_the_run_alone(paper):
     assert many[0].metrics != many[1].metrics  # the lanes hold different runs
 
 
+def test_a_run_alone_borrows_a_compiled_lane_kernel(paper, monkeypatch):
+    from exoarm._simd import VECTOR
+    from exoarm.simulation import simulate as S
+
+    model = paper.with_overrides({"scenario.T": 0.2})
+    exoarm.simulate_many([model, model])  # the lane kernel, compiled or loaded
+    chosen = []
+    real = S.prepare_any
+    monkeypatch.setattr(S, "prepare_any", lambda d, c: chosen.append(real(d, c)) or chosen[-1])
+    # as if the single run's kernel were not compiled yet
+    monkeypatch.setattr(S, "ready", lambda d, args: args[1] is VECTOR)
+    lone = exoarm.simulate_many([model])[0]
+    assert chosen[-1][1] is VECTOR
+    alone = exoarm.simulate(model)  # always its own kernel
+    assert chosen[-1][1] is not VECTOR
+    np.testing.assert_array_equal(lone.states, alone.states)
+    assert lone.metrics == alone.metrics
+
+
 def test_batch_equals_single_runs(paper):
     gains = [(101.0, 343.0), (20.0, 450.0), (300.0, 10.0)]
     batch = exoarm.simulate_batch(paper, [{"controller.H1": h1, "controller.H2": h2}

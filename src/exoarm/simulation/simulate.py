@@ -75,7 +75,7 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
     """
     if overrides:
         model = model.with_overrides(overrides)
-    return simulate_many([model], check=check, metrics=metrics)[0]
+    return _simulate_many([model], check, metrics, alone_in_lanes=False)[0]
 
 
 def simulate_many(models: Sequence[Model], *, check: bool = True,
@@ -84,8 +84,9 @@ def simulate_many(models: Sequence[Model], *, check: bool = True,
 
     Models that share a compiled loop (component types, structure) and an output grid run
     together, four at a time in SIMD lanes on one thread, each lane bit for bit the run
-    that :func:`simulate` makes alone; a model that shares them with no other runs alone.
-    Each result's ``stats.wall_time`` is then that of its group's run.
+    that :func:`simulate` makes alone; a model that shares them with no other runs alone
+    (in the lane kernel if that is compiled and the single run's is not). Each result's
+    ``stats.wall_time`` is then that of its group's run.
 
     Parameters
     ----------
@@ -99,6 +100,13 @@ def simulate_many(models: Sequence[Model], *, check: bool = True,
     list of SimulationResult
         In the order of ``models``.
     """
+    return _simulate_many(models, check, metrics, alone_in_lanes=True)
+
+
+def _simulate_many(models: Sequence[Model], check: bool, metrics: str,
+                   alone_in_lanes: bool) -> list[SimulationResult]:
+    """:func:`simulate_many`; ``alone_in_lanes`` False keeps a run alone on the single
+    run's kernel (what :func:`simulate` does)."""
     flag = _metrics_flag(metrics)
     runs = []
     groups: dict[tuple, list[int]] = {}
@@ -130,8 +138,12 @@ def simulate_many(models: Sequence[Model], *, check: bool = True,
                 inertia_angles(int(P[0, L.N_JOINTS])))
         candidates = [((sys, 0.0, VECTOR, *rest), "single run"),
                       ((sys, 0.0, 0.0, *rest), "one-instant")]
-        if B > 1:
-            candidates.insert(0, ((sys, VECTOR, VECTOR, *rest), "batch"))
+        in_vectors = ((sys, VECTOR, VECTOR, *rest), "batch")
+        if B > 1 or (alone_in_lanes and ready(driver.run_rows, in_vectors[0])
+                     and not ready(driver.run_rows, candidates[0][0])):
+            # a run alone takes the lane kernel where that is compiled and its own is not
+            # (the same numbers, without a compilation)
+            candidates.insert(0, in_vectors)
         t0 = time.perf_counter()
         args = prepare_any(driver.run_rows, candidates)
         compile_time = time.perf_counter() - t0
