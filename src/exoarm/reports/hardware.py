@@ -19,7 +19,7 @@ from exoarm.model.params import Model
 from exoarm.model.schema import build_model
 from exoarm.progress import QUIET, Progress
 from exoarm.reports.robustness import robustness
-from exoarm.simulation.simulate import simulate
+from exoarm.simulation.simulate import simulate_many
 
 LOOP = {"control_loop.rate_hz": 1000.0, "control_loop.delay_samples": 1}
 SPREAD = 0.2                                       # relative, uniform
@@ -62,14 +62,14 @@ def run_hardware(model_name: str, controllers: dict[str, Any] | None, study: str
         res = robustness(model, [c], samples=n, seed=0, gains={c: gains}, workers=workers,
                          progress=progress, phase=f"hardware {k}/{len(plan)}"
                          )["controllers"][c]
-        nominal = simulate(base, overrides={"controller.type": c,
-                                            **{f"controller.{p}": v
-                                               for p, v in gains.items()}},
-                           metrics="forces", check=False)
+        # one run each, on the lane kernel the study compiled (simulate_many borrows it)
+        nominal = simulate_many([base.with_overrides({
+            "controller.type": c, **{f"controller.{p}": v for p, v in gains.items()}})],
+            metrics="forces", check=False)[0]
         if continuous is None:
-            continuous = _value(simulate(continuous_model, overrides={
-                f"controller.{p}": v for p, v in gains.items()}, metrics="forces",
-                check=False))
+            continuous = _value(simulate_many([continuous_model.with_overrides({
+                f"controller.{p}": v for p, v in gains.items()})], metrics="forces",
+                check=False)[0])
         rows[label] = {"type": c, "gains": gains, "continuous": continuous,
                        "sampled_nominal": _value(nominal), "stats": res["stats"][objective],
                        "failure_rate": res["failure_rate"]}

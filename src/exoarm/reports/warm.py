@@ -18,12 +18,13 @@ TINY = {"scenario.T": 0.01, "solver.dt": 0.01}
 
 def warm(model_name: str) -> None:
     """The lane kernels of the study's Lagrangian dynamics, then those of the
-    comparison's law with a state of its own (admittance) and its single run; last the
-    printed dynamics' lanes, which the job compiles itself first (here a load, normally)."""
+    comparison's law with a state of its own (admittance); last the printed dynamics'
+    lanes, which the job compiles itself first (here a load, normally). The job's single
+    runs borrow these (:func:`~exoarm.simulation.simulate.simulate_many`)."""
     from exoarm.model.load import load_model
     from exoarm.reports.optimization_study import STUDY_TOL
     from exoarm.simulation import compiled
-    from exoarm.simulation.simulate import simulate, simulate_batch
+    from exoarm.simulation.simulate import simulate_batch
 
     compiled.quiet = True
     rows = [{}] * 8  # more rows than threads: the lane kernel
@@ -31,7 +32,6 @@ def warm(model_name: str) -> None:
     simulate_batch(m, rows, metrics="forces")
     m = load_model(model_name, {"controller.type": "admittance", **STUDY_TOL, **TINY})
     simulate_batch(m, rows, metrics="forces")
-    simulate(m)
     m = load_model(model_name, {"dynamics.variant": "paper", **STUDY_TOL, **TINY})
     simulate_batch(m, rows, metrics="forces")
 
