@@ -16,18 +16,19 @@ DEV := $(VENV)/.installed-dev
 # pip byte-compiles what it installs one file at a time (half of the set-up's time);
 # compileall does it on every core, leaving out the packages' own test suites.
 PIP := $(BIN)/pip install --quiet --disable-pip-version-check --no-compile
-COMPILE := $(BIN)/python -m compileall -q -j 0 -x '/tests?/' $(VENV)/lib > /dev/null
+BYTECOMPILE := $(BIN)/python -m compileall -q -j 0 -x '/tests?/' $(VENV)/lib > /dev/null \
+	|| echo "compileall: some files were not byte-compiled (they import from source)"
 
 $(STAMP): requirements.lock pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(PIP) -r requirements.lock
 	$(PIP) --no-deps -e .
-	$(COMPILE)
+	$(BYTECOMPILE)
 	touch $(STAMP)
 
 $(DEV): $(STAMP) requirements-dev.lock
 	$(PIP) -r requirements-dev.lock
-	$(COMPILE)
+	$(BYTECOMPILE)
 	touch $(DEV)
 
 reproduce: $(STAMP)

@@ -29,13 +29,14 @@ def test_cache_folder_is_keyed_by_source():
     assert _jit.numba.config.CACHE_DIR.endswith(f"numba-{_jit._source_hash()}")
 
 
-def _save_many(args: tuple[str, int, int]) -> None:
+def _save_many(args: tuple) -> None:
     from numba.core.caching import IndexDataCacheFile
 
     import exoarm._jit  # noqa: F401 (the spawned process installs the lock, as exoarm does)
 
-    folder, worker, count = args
+    folder, worker, count, start = args
     cache = IndexDataCacheFile(folder, "kernel", "stamp")
+    start.wait()  # all at once
     for i in range(count):
         cache.save((worker, i), f"code of {worker}/{i}")
 
@@ -48,8 +49,11 @@ def test_processes_saving_one_kernels_entries_keep_every_entry(tmp_path):
     from numba.core.caching import IndexDataCacheFile
 
     workers, count = 4, 40
-    with mp.get_context("spawn").Pool(workers) as pool:
-        pool.map(_save_many, [(str(tmp_path), w, count) for w in range(workers)])
+    ctx = mp.get_context("spawn")
+    with ctx.Manager() as manager, ctx.Pool(workers) as pool:
+        start = manager.Barrier(workers)
+        pool.map(_save_many, [(str(tmp_path), w, count, start) for w in range(workers)],
+                 chunksize=1)
     cache = IndexDataCacheFile(str(tmp_path), "kernel", "stamp")
     index = cache._load_index()
     assert len(index) == workers * count

@@ -56,7 +56,8 @@ def _serialize_cache_writes() -> None:
     machine code into the same data file: a later run then finds no entry, or the other
     signature's code, and compiles again without a notice, for tens of seconds. An
     exclusive lock on a file beside the index (POSIX ``flock``) makes each write one
-    step; nothing changes where ``fcntl`` is missing (Windows).
+    step; where ``fcntl`` is missing (Windows), or the lock cannot be taken (a file
+    system without locks), Numba saves as it does without it.
     """
     try:
         import fcntl
@@ -69,13 +70,18 @@ def _serialize_cache_writes() -> None:
         return
 
     def locked_save(self, key, data):
-        os.makedirs(os.path.dirname(self._index_path), exist_ok=True)
-        with open(self._index_path + ".lock", "a") as lock:
-            fcntl.flock(lock, fcntl.LOCK_EX)
+        try:  # a read-only descriptor can hold the lock; a file system without
+            fd = os.open(self._index_path + ".lock", os.O_RDONLY | os.O_CREAT, 0o666)
+        except OSError:  # locks, or a lock file we may not open, saves as Numba does
+            return save(self, key, data)
+        try:
             try:
+                fcntl.flock(fd, fcntl.LOCK_EX)
+            except OSError:
                 return save(self, key, data)
-            finally:
-                fcntl.flock(lock, fcntl.LOCK_UN)
+            return save(self, key, data)
+        finally:
+            os.close(fd)  # closing releases the lock
 
     locked_save._exoarm_locked = True
     IndexDataCacheFile.save = locked_save

@@ -64,7 +64,10 @@ def test_threads_simulate_every_row_exactly_once(paper, rng):
         np.testing.assert_array_equal(batch.rms_eF[i], single.metrics.rms_eF)
 
 
-def test_many_runs_go_in_lanes_and_each_is_the_run_alone(paper):
+def test_many_runs_go_in_lanes_and_each_is_the_run_alone(paper, monkeypatch):
+    from exoarm._simd import VECTOR
+    from exoarm.simulation import simulate as S
+
     base = paper.with_overrides({"scenario.T": 0.4})
     sampled = {"control_loop.rate_hz": 500.0, "control_loop.delay_samples": 1,
                "control_loop.noise_std": 0.01}
@@ -75,7 +78,12 @@ def test_many_runs_go_in_lanes_and_each_is_the_run_alone(paper):
                base.with_overrides({"scenario.T": 0.3}),
                base.with_overrides({**sampled, "controller.H1": 80.0}),
                base.with_overrides({**sampled, "controller.H1": 120.0})]
+    chosen = []
+    real = S.prepare_any
+    monkeypatch.setattr(S, "prepare_any", lambda d, c: chosen.append(real(d, c)) or chosen[-1])
     many = exoarm.simulate_many(models)
+    assert sum(args[1] is VECTOR for args in chosen) >= 2  # the two groups of several
+    monkeypatch.undo()
     for m, r in zip(models, many, strict=True):
         alone = exoarm.simulate(m)
         np.testing.assert_array_equal(r.states, alone.states)

@@ -205,7 +205,7 @@ def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
         chosen = {c: (tuning[c]["BCMO"]["gains"] if tune else
                       {p: v for p, v in m.controller.params.items()})
                   for c, m in models.items()}
-        # the built-in laws share a loop: 4 to a vector, each lane the run alone
+        # each law alone on the lane kernel the tuning compiled (simulate_many borrows it)
         runs = simulate_many([m.with_overrides({f"controller.{k}": v
                                                 for k, v in chosen[c].items()})
                               for c, m in models.items()], check=False)

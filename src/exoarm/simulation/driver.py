@@ -456,6 +456,9 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
                 _idle(l, LS, PL, Y, K, V, ny)
 
 
+_COUNTER = 10  # where batch_args puts the shared row counter
+
+
 def batch_args(sys, z, zs, P: np.ndarray, acc: np.ndarray, cnt: np.ndarray,
                info: np.ndarray, status: np.ndarray, Q: np.ndarray) -> tuple:
     """The arguments of :func:`run_rows` for every row of P, nothing stored: z and zs as
@@ -478,5 +481,10 @@ def batch(args: tuple, threads: int) -> None:
         run_rows(*args)
         return
     with ThreadPoolExecutor(max_workers=n) as pool:
-        for job in [pool.submit(run_rows, *args) for _ in range(n)]:
-            job.result()
+        jobs = [pool.submit(run_rows, *args) for _ in range(n)]
+        try:
+            for job in jobs:
+                job.result()
+        except BaseException:  # Ctrl-C: the threads end with the rows they hold
+            args[_COUNTER][0] = args[3].shape[0]
+            raise

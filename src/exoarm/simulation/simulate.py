@@ -86,7 +86,8 @@ def simulate_many(models: Sequence[Model], *, check: bool = True,
     together, four at a time in SIMD lanes on one thread, each lane bit for bit the run
     that :func:`simulate` makes alone; a model that shares them with no other runs alone
     (in the lane kernel if that is compiled and the single run's is not). Each result's
-    ``stats.wall_time`` is then that of its group's run.
+    ``stats.wall_time`` and ``stats.compile_time`` are then those of its group, and its
+    trajectories are views of its group's one array.
 
     Parameters
     ----------
@@ -129,6 +130,8 @@ def _simulate_many(models: Sequence[Model], check: bool, metrics: str,
     for (sys, _, N, held), idx in groups.items():
         P = np.stack([runs[i][1] for i in idx])
         B, ny = len(idx), int(P[0, L.N_STATE])
+        require(8.0 * B * (N + 1) * (ny + held),
+                f"simulate_many: {B} runs of {N + 1:.4g} output samples each")
         Y = np.full((B, N + 1, ny + held), np.nan)
         acc = np.zeros((B, L.ACC_SIZE))
         cnt = np.zeros((B, L.CNT_SIZE), dtype=np.int64)
