@@ -70,15 +70,15 @@ def _serialize_cache_writes() -> None:
         return
 
     def locked_save(self, key, data):
-        try:  # a read-only descriptor can hold the lock; a file system without
+        try:  # a read-only descriptor can hold the lock
             fd = os.open(self._index_path + ".lock", os.O_RDONLY | os.O_CREAT, 0o666)
-        except OSError:  # locks, or a lock file we may not open, saves as Numba does
+        except OSError:  # a lock file we may not open: save as Numba does
             return save(self, key, data)
         try:
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX)
             except OSError:
-                return save(self, key, data)
+                pass  # a file system without locks: save as Numba does
             return save(self, key, data)
         finally:
             os.close(fd)  # closing releases the lock

@@ -456,20 +456,22 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
                 _idle(l, LS, PL, Y, K, V, ny)
 
 
-_COUNTER = 10  # where batch_args puts the shared row counter
+_COUNTER = 10  # where the shared row counter sits in run_rows's arguments
 
 
-def batch_args(sys, z, zs, P: np.ndarray, acc: np.ndarray, cnt: np.ndarray,
-               info: np.ndarray, status: np.ndarray, Q: np.ndarray) -> tuple:
-    """The arguments of :func:`run_rows` for every row of P, nothing stored: z and zs as
-    there, a fresh row counter that the threads of :func:`batch` share."""
-    return (sys, z, zs, P, False, np.zeros((1, 1, 1)), acc, cnt, info, status,
+def row_args(P: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
+             status: np.ndarray, Q: np.ndarray, Yout: np.ndarray | None = None) -> tuple:
+    """The arguments of :func:`run_rows` after ``(sys, z, zs)`` for the rows of P: their
+    output grid stored into Yout if given, else nothing stored, and a fresh row counter
+    (that the threads of :func:`batch` share)."""
+    store = Yout is not None
+    return (P, store, Yout if store else np.zeros((1, 1, 1)), acc, cnt, info, status,
             np.zeros(1, dtype=np.int64), Q)
 
 
 def batch(args: tuple, threads: int) -> None:
-    """Run :func:`run_rows` with ``args`` (from :func:`batch_args`) on up to ``threads``
-    threads, as many as have rows to take (4 to a thread in lanes).
+    """Run :func:`run_rows` with ``args`` (``sys, z, zs`` then :func:`row_args`) on up to
+    ``threads`` threads, as many as have rows to take (4 to a thread in lanes).
 
     The kernel releases the GIL, so Python threads run it side by side; each takes the
     next row not yet taken (the shared counter) until none is left. A batch and a single

@@ -137,18 +137,11 @@ def _simulate_many(models: Sequence[Model], check: bool, metrics: str,
         cnt = np.zeros((B, L.CNT_SIZE), dtype=np.int64)
         info = np.zeros((B, 2))
         status = np.full(B, -1, dtype=np.int64)
-        rest = (P, True, Y, acc, cnt, info, status, np.zeros(1, dtype=np.int64),
-                inertia_angles(int(P[0, L.N_JOINTS])))
-        candidates = [((sys, 0.0, VECTOR, *rest), "single run"),
-                      ((sys, 0.0, 0.0, *rest), "one-instant")]
-        in_vectors = ((sys, VECTOR, VECTOR, *rest), "batch")
-        if B > 1 or (alone_in_lanes and ready(driver.run_rows, in_vectors[0])
-                     and not ready(driver.run_rows, candidates[0][0])):
-            # a run alone takes the lane kernel where that is compiled and its own is not
-            # (the same numbers, without a compilation)
-            candidates.insert(0, in_vectors)
+        rest = driver.row_args(P, acc, cnt, info, status,
+                               inertia_angles(int(P[0, L.N_JOINTS])), Y)
         t0 = time.perf_counter()
-        args = prepare_any(driver.run_rows, candidates)
+        args = prepare_any(driver.run_rows, _modes(
+            sys, rest, B > 1 or (alone_in_lanes and _lanes_at_hand(sys, rest))))
         compile_time = time.perf_counter() - t0
         t0 = time.perf_counter()
         driver.run_rows(*args)
@@ -285,19 +278,12 @@ def simulate_batch(model: Model,
         Pg = np.ascontiguousarray(P[idx])
         out = (np.zeros((len(idx), L.ACC_SIZE)), np.zeros((len(idx), L.CNT_SIZE), np.int64),
                np.zeros((len(idx), 2)), np.full(len(idx), -1, dtype=np.int64))
-        rest = driver.batch_args(sys, 0.0, 0.0, Pg, *out, Q)[3:]
-        candidates = [((sys, 0.0, VECTOR, *rest), "single run"),
-                      ((sys, 0.0, 0.0, *rest), "one-instant")]
-        in_vectors = ((sys, VECTOR, VECTOR, *rest), "batch")
-        if lanes and (len(idx) > threads or (len(idx) <= 4 and threads <= 4
-                                             and ready(driver.run_rows, in_vectors[0])
-                                             and not ready(driver.run_rows,
-                                                           candidates[0][0]))):
-            # a small batch (an optimizer's single trial point too) goes one run per
-            # thread, unless that means compiling a kernel when the lane kernel is at hand
-            # (the same numbers either way)
-            candidates.insert(0, in_vectors)
-        args = prepare_any(driver.run_rows, candidates)
+        rest = driver.row_args(Pg, *out, Q)
+        # a small batch (an optimizer's single trial point too) goes one run per thread,
+        # unless the lane kernel is at hand and that would compile one
+        args = prepare_any(driver.run_rows, _modes(sys, rest, lanes and (
+            len(idx) > threads
+            or (len(idx) <= 4 and threads <= 4 and _lanes_at_hand(sys, rest)))))
         in_lanes = in_lanes and args[1] is VECTOR
         t0 = time.perf_counter()
         with _watch(progress, finished, out[3]):
@@ -350,15 +336,27 @@ def prepare_batches(model: Model) -> None:
     lanes and one run per thread, without running them: for a parent process whose
     workers would otherwise each compile the same kernels at once."""
     P = pack(model)[None, :]
-    rest = driver.batch_args(None, 0.0, 0.0, P, np.zeros((1, L.ACC_SIZE)),
-                             np.zeros((1, L.CNT_SIZE), np.int64), np.zeros((1, 2)),
-                             np.zeros(1, np.int64), inertia_angles(model.n_joints))[3:]
+    rest = driver.row_args(P, np.zeros((1, L.ACC_SIZE)), np.zeros((1, L.CNT_SIZE), np.int64),
+                           np.zeros((1, 2)), np.zeros(1, np.int64),
+                           inertia_angles(model.n_joints))
     sys = loop_choice(model, P[0])
-    prepare_any(driver.run_rows, [((sys, VECTOR, VECTOR, *rest), "batch"),
-                                  ((sys, 0.0, VECTOR, *rest), "single run"),
-                                  ((sys, 0.0, 0.0, *rest), "one-instant")])
-    prepare_any(driver.run_rows, [((sys, 0.0, VECTOR, *rest), "single run"),
-                                  ((sys, 0.0, 0.0, *rest), "one-instant")])
+    prepare_any(driver.run_rows, _modes(sys, rest, True))
+    prepare_any(driver.run_rows, _modes(sys, rest, False))
+
+
+def _modes(sys: Choice, rest: tuple, lanes: bool) -> list[tuple[tuple, str]]:
+    """The kernels ``prepare_any`` tries for :func:`driver.run_rows` with ``rest``
+    (:func:`driver.row_args`): 4 runs in lanes first if ``lanes``, then one run, then
+    one run at one instant at a time."""
+    one = [((sys, 0.0, VECTOR, *rest), "single run"), ((sys, 0.0, 0.0, *rest), "one-instant")]
+    return [((sys, VECTOR, VECTOR, *rest), "batch"), *one] if lanes else one
+
+
+def _lanes_at_hand(sys: Choice, rest: tuple) -> bool:
+    """Whether the lane kernel is compiled (here or on disk) and the single run's is not:
+    a run alone then takes it, the same numbers without a compilation."""
+    return (ready(driver.run_rows, (sys, VECTOR, VECTOR, *rest))
+            and not ready(driver.run_rows, (sys, 0.0, VECTOR, *rest)))
 
 
 def _changes_choice(row: Mapping[str, Any]) -> bool:
