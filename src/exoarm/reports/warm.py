@@ -18,22 +18,27 @@ TINY = {"scenario.T": 0.01, "solver.dt": 0.01}
 
 def warm(model_name: str) -> None:
     """The lane kernels of the study's Lagrangian dynamics, then those of the
-    comparison's law with a state of its own (admittance); last the printed dynamics'
+    comparison's law with a state of its own (admittance); then the printed dynamics'
     lanes, which the job compiles itself first (here a load, normally). The job's single
-    runs borrow these (:func:`~exoarm.simulation.simulate.simulate_many`)."""
+    runs borrow these (:func:`~exoarm.simulation.simulate.simulate_many`). Last, for the
+    same three, the output signals kernels that the readings' and the comparison's
+    figures need (4 to 8 s each), which the job would otherwise compile on one core
+    with the other idle."""
     from exoarm.model.load import load_model
     from exoarm.reports.optimization_study import STUDY_TOL
     from exoarm.simulation import compiled
-    from exoarm.simulation.simulate import simulate_batch
+    from exoarm.simulation.simulate import simulate_batch, simulate_many
 
     compiled.quiet = True
     rows = [{}] * 8  # more rows than threads: the lane kernel
-    m = load_model(model_name, {"dynamics.variant": "rigid-body", **STUDY_TOL, **TINY})
-    simulate_batch(m, rows, metrics="forces")
-    m = load_model(model_name, {"controller.type": "admittance", **STUDY_TOL, **TINY})
-    simulate_batch(m, rows, metrics="forces")
-    m = load_model(model_name, {"dynamics.variant": "paper", **STUDY_TOL, **TINY})
-    simulate_batch(m, rows, metrics="forces")
+    models = [load_model(model_name, {**override, **STUDY_TOL, **TINY})
+              for override in ({"dynamics.variant": "rigid-body"},
+                               {"controller.type": "admittance"},
+                               {"dynamics.variant": "paper"})]
+    for m in models:
+        simulate_batch(m, rows, metrics="forces")
+    for m in (models[2], models[0], models[1]):  # in the order the job needs them
+        _ = simulate_many([m, m])[0].e_F  # two runs: the lane kernel, compiled above
 
 
 def start(model_name: str):
