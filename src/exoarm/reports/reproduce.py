@@ -20,6 +20,7 @@ from exoarm.metrics import rms
 from exoarm.model.load import load_model
 from exoarm.model.params import Model
 from exoarm.progress import QUIET, Progress
+from exoarm.reports.drawing import Job, draw_all
 from exoarm.runfolder import run_folder, write_json
 from exoarm.simulation.result import SimulationResult
 from exoarm.simulation.simulate import simulate_many
@@ -199,25 +200,27 @@ def _reproduce(out: str | Path, model: str, study: str, sizes: dict[str, Any],
     figures = (len(opt_study["readings"]) if opt_study is not None else 0) \
         + (len(compared) if controllers is not None else 0) + 1 + len(READINGS)
     with run_folder(out) as tmp, progress.phase("figures", figures, "sets") as phase:
+        jobs: list[Job] = []
         if opt_study is not None:
             write_json(tmp / "study.json", opt_study)
-            for key, rd in opt_study["readings"].items():
-                OS.landscape_figure(rd, tmp / f"landscape_{key}.png")
-                phase.advance()
+            jobs += [(OS.landscape_figure, (rd, tmp / f"landscape_{key}.png"))
+                     for key, rd in opt_study["readings"].items()]
         if controllers is not None:
             write_json(tmp / "controllers.json", controllers)
-            for sc, final in compared.items():
-                save_overlays(final, tmp, stem=f"compare_{sc}".replace("-", "_"))
-                phase.advance()
+            jobs += [(save_overlays, (final, tmp, f"compare_{sc}".replace("-", "_")))
+                     for sc, final in compared.items()]
         if hw is not None:
             write_json(tmp / "hardware.json", hw)
-        save_figures(results[("printed", "ode45 default")], tmp)
-        phase.advance()
+        jobs.append((save_figures, (results[("printed", "ode45 default")], tmp)))
         for reading in READINGS:
             sub = tmp / "readings" / reading.key
             sub.mkdir(parents=True)
-            save_figures(results[(reading.key, "converged")], sub)
-            phase.advance()
+            jobs.append((save_figures, (results[(reading.key, "converged")], sub)))
+        plotted = [args[0] for func, args in jobs if func is save_figures]
+        plotted += [r for func, args in jobs if func is save_overlays for r in args[0].values()]
+        for r in plotted:  # the signals here, where their kernels are loaded
+            _ = r.e_F
+        draw_all(jobs, phase.advance, workers)
         write_json(tmp / "summary.json", summary)
         (tmp / "report.md").write_text(_report(summary, rows, opt_study, controllers, hw),
                                        encoding="utf-8")
