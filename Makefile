@@ -13,21 +13,26 @@ DEV := $(VENV)/.installed-dev
 
 .PHONY: reproduce test bench docs clean
 
-# pip byte-compiles what it installs one file at a time (half of the set-up's time);
-# compileall does it on every core, leaving out the packages' own test suites.
+# The pinned wheels go in with uv (under a second from its cache, where pip takes about
+# 25 s); pip installs uv itself, and installs everything where uv cannot. Neither
+# byte-compiles: compileall does it on every core, leaving out the packages' own tests.
+UV_VERSION := 0.13.15
 PIP := $(BIN)/pip install --quiet --disable-pip-version-check --no-compile
+UV := $(BIN)/uv pip install --quiet --native-tls --python $(BIN)/python
+INSTALL = { $(UV) $(1) 2> /dev/null || { echo "uv could not install; pip does"; $(PIP) $(1); }; }
 BYTECOMPILE := $(BIN)/python -m compileall -q -j 0 -x '/tests?/' $(VENV)/lib > /dev/null \
 	|| echo "compileall: some files were not byte-compiled (they import from source)"
 
 $(STAMP): requirements.lock pyproject.toml
 	$(PY) -m venv $(VENV)
-	$(PIP) -r requirements.lock
-	$(PIP) --no-deps -e .
+	$(PIP) uv==$(UV_VERSION) 2> /dev/null || echo "uv: not installed; pip installs instead"
+	$(call INSTALL,-r requirements.lock)
+	$(call INSTALL,--no-deps -e .)
 	$(BYTECOMPILE)
 	touch $(STAMP)
 
 $(DEV): $(STAMP) requirements-dev.lock
-	$(PIP) -r requirements-dev.lock
+	$(call INSTALL,-r requirements-dev.lock)
 	$(BYTECOMPILE)
 	touch $(DEV)
 
