@@ -12,8 +12,24 @@ job as before, with the same result.
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from exoarm.model.params import Model
 
 TINY = {"scenario.T": 0.01, "solver.dt": 0.01}
+
+
+def loops(model_name: str) -> list[Model]:
+    """Tiny models of the three loops the job runs, in the order it first needs their
+    lane kernels: Lagrangian dynamics, admittance (a law with a state), printed."""
+    from exoarm.model.load import load_model
+    from exoarm.reports.optimization_study import STUDY_TOL
+
+    return [load_model(model_name, {**override, **STUDY_TOL, **TINY})
+            for override in ({"dynamics.variant": "rigid-body"},
+                             {"controller.type": "admittance"},
+                             {"dynamics.variant": "paper"})]
 
 
 def warm(model_name: str) -> None:
@@ -21,22 +37,22 @@ def warm(model_name: str) -> None:
     comparison's law with a state of its own (admittance); then the printed dynamics'
     lanes, which the job compiles itself first (here a load, normally). The job's single
     runs borrow these (:func:`~exoarm.simulation.simulate.simulate_many`). Last, for the
-    same three, the output signals kernels that the readings' and the comparison's
-    figures need (4 to 8 s each), which the job would otherwise compile on one core
-    with the other idle."""
-    from exoarm.model.load import load_model
-    from exoarm.reports.optimization_study import STUDY_TOL
+    same three and at the lowest priority (the job's study, on every core, comes first),
+    the output signals kernels that the readings' and the comparison's figures need (4
+    to 8 s each), which the job would otherwise compile on one core with the other
+    idle."""
+    import os
+
     from exoarm.simulation import compiled
     from exoarm.simulation.simulate import simulate_batch, simulate_many
 
     compiled.quiet = True
     rows = [{}] * 8  # more rows than threads: the lane kernel
-    models = [load_model(model_name, {**override, **STUDY_TOL, **TINY})
-              for override in ({"dynamics.variant": "rigid-body"},
-                               {"controller.type": "admittance"},
-                               {"dynamics.variant": "paper"})]
+    models = loops(model_name)
     for m in models:
         simulate_batch(m, rows, metrics="forces")
+    if hasattr(os, "nice"):  # from here on, only the time the job leaves idle
+        os.nice(19)
     for m in (models[2], models[0], models[1]):  # in the order the job needs them
         _ = simulate_many([m, m])[0].e_F  # two runs: the lane kernel, compiled above
 

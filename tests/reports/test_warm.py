@@ -1,0 +1,12 @@
+from exoarm.model.load import load_model
+from exoarm.reports import reproduce, warm
+from exoarm.reports.compare import LIBRARY
+from exoarm.simulation.choice import loop_choice
+
+
+def test_the_child_warms_exactly_the_loops_the_job_runs():
+    warmed = [loop_choice(m) for m in warm.loops("paper2023")]
+    readings = {loop_choice(reproduce._model("paper2023", r, tol))
+                for r in reproduce.READINGS for tol in reproduce.TOLERANCES}
+    laws = {loop_choice(load_model("paper2023", {"controller.type": c})) for c in LIBRARY}
+    assert len(set(warmed)) == 3 and readings | laws == set(warmed)
