@@ -4,7 +4,9 @@ Kernels are compiled by Numba with ``cache=True``, so a second process loads mac
 code instead of compiling again. Numba invalidates a cached kernel only when its own
 source file changes, not when a kernel it calls (in another file) does; so the cache
 folder is keyed by a hash of every kernel source file, and any edit starts a clean one.
-The folder is ``$EXOARM_CACHE_DIR`` or ``~/.cache/exoarm``.
+The folder is ``$EXOARM_CACHE_DIR`` or ``~/.cache/exoarm``; inside it, a kernel's
+entries are found by its file's place in the package, so another checkout of the same
+sources loads them.
 """
 
 from __future__ import annotations
@@ -42,6 +44,41 @@ def _source_hash() -> str:
 
 CACHE_DIR = Path(os.environ.get("EXOARM_CACHE_DIR", Path.home() / ".cache" / "exoarm"))
 numba.config.CACHE_DIR = str(CACHE_DIR / f"numba-{_source_hash()}")
+
+
+def _cache_by_place_in_package() -> None:
+    """Find a kernel's cache entries by its file's place in the package.
+
+    Numba names the cache folder of a source file by a hash of the file's absolute
+    path, so another checkout of the same sources (a fresh clone, CI's, a moved one)
+    finds none of the kernels compiled in this one and compiles them all again. Inside
+    ``numba.config.CACHE_DIR``, which is keyed by every kernel source already, the
+    folder is named here by the path inside the package (``exoarm/physics``); Numba
+    still stamps each entry with its file's content hash. Files outside the package
+    (a user's component, cached inside exoarm's kernels) are located as Numba does.
+    """
+    from numba.core import caching
+
+    root = _HERE.resolve()
+
+    class PackageCacheLocator(caching.UserProvidedCacheLocator):
+        @classmethod
+        def get_suitable_cache_subpath(cls, py_file):
+            place = Path(py_file).resolve().parent.relative_to(root)
+            return "_".join(("exoarm", *place.parts))
+
+        @classmethod
+        def from_function(cls, py_func, py_file):
+            if not Path(py_file).resolve().is_relative_to(root):
+                return None
+            return super().from_function(py_func, py_file)
+
+    locators = caching.CacheImpl._locator_classes
+    if not any(c.__name__ == PackageCacheLocator.__name__ for c in locators):
+        locators.insert(0, PackageCacheLocator)
+
+
+_cache_by_place_in_package()
 
 
 def _serialize_cache_writes() -> None:
