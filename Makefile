@@ -19,7 +19,7 @@ DEV := $(VENV)/.installed-dev
 UV_VERSION := 0.13.15
 PIP := $(BIN)/pip install --quiet --disable-pip-version-check --no-compile
 UV := $(BIN)/uv pip install --quiet --native-tls --python $(BIN)/python
-INSTALL = { $(UV) $(1) 2> /dev/null || { echo "uv could not install; pip does"; $(PIP) $(1); }; }
+INSTALL = { $(UV) $(1) 2> $(VENV)/uv.log || { echo "uv could not install ($(VENV)/uv.log); pip does"; $(PIP) $(1); }; }
 BYTECOMPILE := $(BIN)/python -m compileall -q -j 0 -x '/tests?/' $(VENV)/lib > /dev/null \
 	|| echo "compileall: some files were not byte-compiled (they import from source)"
 

@@ -64,22 +64,26 @@ def test_processes_saving_one_kernels_entries_keep_every_entry(tmp_path):
 
 
 def test_another_checkout_of_the_same_sources_loads_the_kernels(tmp_path):
-    """A fresh clone elsewhere (CI's, say) finds what this one compiled."""
+    """A fresh clone elsewhere (CI's, say) finds what this one compiled; one with an
+    edited kernel file does not."""
     import os
     import shutil
     import subprocess
     import sys
 
     src = Path(_jit.__file__).parent
-    for name in ("a", "b"):
-        shutil.copytree(src, tmp_path / name / "exoarm",
+    for name in ("a", "b", "c"):  # new modification times, as in a clone
+        shutil.copytree(src, tmp_path / name / "exoarm", copy_function=shutil.copy,
                         ignore=shutil.ignore_patterns("__pycache__"))
+    trig = tmp_path / "c" / "exoarm" / "physics" / "trig.py"
+    trig.write_text(trig.read_text() + "\n# another source\n")
     code = ("import exoarm.physics.trig as t; t.sincos(0.5); s = t.sincos.stats; "
             "print(t.__file__, sum(s.cache_hits.values()), sum(s.cache_misses.values()))")
     env = {**os.environ, "EXOARM_CACHE_DIR": str(tmp_path / "cache")}
     out = [subprocess.run([sys.executable, "-c", code],
                           env={**env, "PYTHONPATH": str(tmp_path / n)},
                           capture_output=True, text=True, check=True).stdout.split()
-           for n in ("a", "b")]
+           for n in ("a", "b", "c")]
     assert out[0][0].startswith(str(tmp_path / "a")) and out[0][1:] == ["0", "1"]  # compiled
     assert out[1][0].startswith(str(tmp_path / "b")) and out[1][1:] == ["1", "0"]  # loaded
+    assert out[2][0].startswith(str(tmp_path / "c")) and out[2][1:] == ["0", "1"]  # edited

@@ -142,7 +142,9 @@ def reproduce(out: str | Path, *, model: str = "paper2023", study: str = "short"
         evolution, CMA-ES and random search under the first reading (as printed)
         only, ``quick`` a test-sized variant (T = 2 s).
     workers : int, optional
-        Threads for the study's batches (default all cores).
+        Threads for the study's batches and processes for the figures (default all
+        cores; the figures' processes are spawned, so a script calling this keeps its
+        own work under ``if __name__ == "__main__":``, or passes ``workers=1``).
     progress : Progress, optional
         Where the phases and their counts go (default nowhere).
 
