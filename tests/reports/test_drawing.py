@@ -27,3 +27,20 @@ def test_a_failing_job_raises_its_error():
     jobs = [(os.getpid, ())] * 4 + [(int, ("not a number",))]
     with pytest.raises(ValueError, match="not a number"):
         draw_all(jobs, workers=2)
+
+
+def test_a_worker_is_handed_one_job_at_a_time():
+    # the worker takes the last job, a long one; every other job is drawn here at once
+    # (a pool that queued several jobs for its worker would keep the one before it)
+    jobs = [(os.getpid, ())] * 6 + [(time.sleep, (1.5,))]
+    out = draw_all(jobs, workers=2)
+    assert out[:6] == [os.getpid()] * 6 and out[6] is None
+
+
+def test_a_failing_worker_job_stops_the_others():
+    ticks = []
+    # the worker fails on the last job while this process is still on its first
+    jobs = [(time.sleep, (3.0,))] + [(os.getpid, ())] * 8 + [(int, ("x",))]
+    with pytest.raises(ValueError, match="x"):
+        draw_all(jobs, lambda: ticks.append(1), workers=2)
+    assert len(ticks) == 1  # only this process's first job finished

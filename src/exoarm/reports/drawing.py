@@ -10,9 +10,11 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import queue
 import signal
+import threading
 from collections.abc import Callable, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 Job = tuple[Callable[..., Any], tuple]
@@ -68,8 +70,8 @@ def draw_all(jobs: Sequence[Job], advance: Callable[[], None] = lambda: None,
     ------
     Exception
         A job's failure, as raised in its process: this process's own as it happens, a
-        worker's once this process has drawn its share; the jobs not yet started are
-        cancelled.
+        worker's once the job this process is drawing then is done. No job starts after
+        a failure; the workers finish the one in hand.
     """
     out: list[Any] = [None] * len(jobs)
     n = min(workers or min(_cores(), MAX_PROCESSES), len(jobs))
@@ -82,24 +84,67 @@ def draw_all(jobs: Sequence[Job], advance: Callable[[], None] = lambda: None,
     # bar's) hold at that moment
     pool = ProcessPoolExecutor(n - 1, mp_context=multiprocessing.get_context("spawn"),
                                initializer=_ignore_interrupts)
-    futures: dict[int, Future] = {}
+    share = _Share(len(jobs))
+    done: queue.SimpleQueue[int] = queue.SimpleQueue()  # jobs the workers finished
+
+    def feed() -> None:
+        # one job at a time per worker, from the end: a job a worker has not begun is
+        # never promised to it (the pool would queue a few at once, beyond this
+        # process's reach)
+        while (i := share.claim(back=True)) is not None:
+            try:
+                out[i] = pool.submit(jobs[i][0], *jobs[i][1]).result()
+            except BaseException as exc:  # noqa: BLE001 - raised in this process below
+                share.fail(exc)
+                return
+            done.put(i)
+
+    feeders = [threading.Thread(target=feed, daemon=True) for _ in range(n - 1)]
     try:
-        # the workers take jobs from the end, this process from the start; a job still
-        # waiting for a worker when this process reaches it is drawn here (the pool
-        # hands a few jobs to its workers' queue at once: those stay theirs)
-        for i in reversed(range(len(jobs))):
-            futures[i] = pool.submit(jobs[i][0], *jobs[i][1])
-        for i, (func, args) in enumerate(jobs):
-            if futures[i].cancel():
-                del futures[i]
-                out[i] = func(*args)
-                advance()
-        index = {f: i for i, f in futures.items()}
-        for done in as_completed(index):
-            out[index[done]] = done.result()
+        for t in feeders:
+            t.start()
+        while (i := share.claim(back=False)) is not None:
+            out[i] = jobs[i][0](*jobs[i][1])
             advance()
-    except BaseException:
+            while not done.empty():
+                done.get()
+                advance()
+    except BaseException as exc:
+        share.fail(exc)
         pool.shutdown(wait=True, cancel_futures=True)
         raise
+    while any(t.is_alive() for t in feeders) or not done.empty():
+        try:  # the workers' last jobs, as they finish
+            done.get(timeout=0.1)
+        except queue.Empty:
+            continue
+        advance()
     pool.shutdown(wait=True)
+    if share.error is not None:
+        raise share.error
     return out
+
+
+class _Share:
+    """The jobs not yet begun, ``lo`` to ``hi``: this process takes them from the front,
+    the workers from the back; after a failure nobody takes any."""
+
+    def __init__(self, n: int) -> None:
+        self.lo, self.hi = 0, n - 1
+        self.error: BaseException | None = None
+        self._lock = threading.Lock()
+
+    def claim(self, back: bool) -> int | None:
+        with self._lock:
+            if self.error is not None or self.lo > self.hi:
+                return None
+            if back:
+                self.hi -= 1
+                return self.hi + 1
+            self.lo += 1
+            return self.lo - 1
+
+    def fail(self, exc: BaseException) -> None:
+        with self._lock:
+            if self.error is None:
+                self.error = exc
