@@ -20,7 +20,7 @@ from exoarm.errors import ExoarmError, ModelError, SimulationError
 from exoarm.metrics import Metrics
 from exoarm.model.load import load_model, shipped_models
 from exoarm.model.params import Model
-from exoarm.physics.signals import CuffSignals, IntentSignals, JointSignals
+from exoarm.physics.signals import CuffSignals, IntentSignals, JointSignals, SensorSignals
 from exoarm.simulation import methods as _methods  # noqa: F401 (registers the methods)
 from exoarm.simulation.result import BatchResult, SimulationResult, SolverStats
 from exoarm.simulation.simulate import simulate, simulate_batch, simulate_many
@@ -40,6 +40,7 @@ __all__ = [
     "Model",
     "ModelError",
     "Param",
+    "SensorSignals",
     "SimulationError",
     "SimulationResult",
     "SolverStats",

@@ -59,6 +59,15 @@ def dynamics_terms(model: Model, q: Any, qd: Any) -> tuple[np.ndarray, np.ndarra
         Joint angles, rad (one per joint).
     qd : array_like
         Joint speeds, rad/s.
+
+    Returns
+    -------
+    M : numpy.ndarray
+        (n, n) joint-space inertia, kg m^2.
+    C : numpy.ndarray
+        (n,) Coriolis and centrifugal torques, N m.
+    G : numpy.ndarray
+        (n,) gravity torques, N m.
     """
     n = model.n_joints
     w = _workspace(model, q, qd, L.FULL)
@@ -116,8 +125,20 @@ def cuff_jacobians(model: Model, q: Any) -> tuple[np.ndarray, np.ndarray]:
 
 
 def rhs_function(model: Model) -> Callable[[float, np.ndarray], np.ndarray]:
-    """The closed-loop right-hand side as ``f(t, y)``, e.g. for ``scipy.integrate``
-    (t in s; the controller acts from ``scenario.t_switch``)."""
+    """The closed-loop right-hand side as ``f(t, y)``, e.g. for ``scipy.integrate``.
+
+    Parameters
+    ----------
+    model : Model
+
+    Returns
+    -------
+    callable
+        ``f(t, y) -> dy/dt`` with t in s (the controller acts from
+        ``scenario.t_switch``) and y laid out as :func:`initial_state`'s; dy/dt holds
+        the joint speeds (rad/s), accelerations (rad/s^2), current rates (A/s, if some
+        L_a > 0) and the law state's rates (its unit per s, if the law has a state).
+    """
     sys = loop_choice(model)
     p = pack(model)
     w = np.zeros(L.W_SIZE)
@@ -132,6 +153,11 @@ def rhs_function(model: Model) -> Callable[[float, np.ndarray], np.ndarray]:
 
 
 def initial_state(model: Model) -> np.ndarray:
-    """The state vector at t = 0: angles (rad), speeds (rad/s), currents (A)."""
+    """The state vector at t = 0, shape (n_state,).
+
+    Per joint, in blocks: angles (rad), speeds (rad/s), then armature currents (A) only
+    if some motor has L_a > 0, then the controller's own state only if its law has one
+    (admittance's virtual speed, rad/s): 2 n, 3 n or 4 n entries.
+    """
     p = pack(model)
     return p[L.Y0:L.Y0 + int(p[L.N_STATE])].copy()

@@ -25,9 +25,25 @@ def rms(x: np.ndarray, axis: int = 0) -> np.ndarray:
 
 def settling_time(t: np.ndarray, x: np.ndarray, target: float, start: float,
                   band: float = SETTLING_BAND) -> float:
-    """Time (s) from which x stays within ``band`` |target - start| of target: the
-    sample after the last one outside (0.0 if none is; inf if the last sample is; nan
-    for a zero step)."""
+    """Time from which x stays within ``band`` |target - start| of target.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times, s.
+    x : numpy.ndarray
+        The signal at those times (any unit; target and start in the same).
+    target, start : float
+        The step's end and start values.
+    band : float
+        Half-width of the band, as a fraction of the step.
+
+    Returns
+    -------
+    float
+        The time (s) of the sample after the last one outside the band: 0.0 if none
+        is, inf if the last sample is, nan for a zero step.
+    """
     step = target - start
     if step == 0.0:
         return float("nan")
@@ -49,12 +65,22 @@ def overshoot(x: np.ndarray, target: float, start: float) -> float:
 
 
 def time_at_limit(U: np.ndarray, Umax: float, fraction: float = LIMIT_FRACTION) -> float:
-    """Fraction of the samples with |U| >= ``fraction`` U_max."""
+    """Fraction of the samples with |U| >= ``fraction`` U_max.
+
+    Parameters
+    ----------
+    U : numpy.ndarray
+        Motor voltages at the samples, V.
+    Umax : float
+        The voltage limit, V.
+    fraction : float
+        The share of Umax that counts as at the limit.
+    """
     return float(np.mean(np.abs(U) >= fraction * Umax))
 
 
 def integral(t: np.ndarray, x: np.ndarray) -> float:
-    """Trapezoidal integral of x over the uniform grid t."""
+    """Trapezoidal integral of x over the grid t (s), in x's unit times s."""
     return float(np.trapezoid(x, t))
 
 
@@ -102,7 +128,7 @@ class Metrics:
     work : tuple of float or None
         Per joint, the motor's mechanical work on the joint, integral of u_M omega dt, J.
 
-    The fields from ``rms_F_H`` on are None for a batch run with ``metrics="forces"``.
+    The fields from ``rms_F_H`` on are None for a run with ``metrics="forces"``.
     Integrals are trapezoidal on the output grid.
     """
 
@@ -140,8 +166,18 @@ def metrics_from_sums(acc: np.ndarray, n_joints: int, n_cuffs: int, *,
                       ) -> Metrics:
     """Build :class:`Metrics` from the accumulator of one run.
 
-    ``span`` (the run's duration, s) and ``theta0`` (its initial angles, rad) are needed
-    for the metrics beyond the force and angle errors; without them those are None.
+    Parameters
+    ----------
+    acc : numpy.ndarray
+        (ACC_SIZE,) the sums the integration loop accumulated over the output samples
+        (slots named in :mod:`exoarm.layout`, ``ACC_*``).
+    n_joints, n_cuffs : int
+        The model's joints and cuffs.
+    span : float, optional
+        The run's duration, s.
+    theta0 : numpy.ndarray, optional
+        Its initial angles, rad. ``span`` and ``theta0`` are needed for the metrics
+        beyond the force and angle errors; without them those are None.
     """
     count = acc[L.ACC_COUNT]
     sums = acc[L.ACC_SUM_EF2:L.ACC_SUM_EF2 + n_cuffs]

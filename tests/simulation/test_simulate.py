@@ -182,6 +182,8 @@ def test_result_exports(paper):
     assert df.shape[0] == 1001 and df.index.name == "t"
     assert {"theta_1", "omega_4", "F_ds_4", "e_F_1", "u_M_2"} <= set(df.columns)
     np.testing.assert_array_equal(df["theta_3"].to_numpy(), r.theta[:, 2])
+    np.testing.assert_array_equal(df["omega_ds_2"].to_numpy(), r.omega_ds[:, 1])
+    assert "law_state_1" not in df.columns and "I_a_1" not in df.columns  # neither here
     fig = r.plot("forces")
     assert len([a for a in fig.axes if a.get_visible()]) == 4
     with pytest.raises(ValueError, match="kind must be one of"):

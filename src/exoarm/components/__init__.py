@@ -10,8 +10,11 @@ Shipped:
   any D-H chain);
 - ``human``: ``cuff-springs`` (saturating spring-dampers, Eq. 5 and 6);
 - ``desired_force``: ``paper`` (Eq. 8); ``force_sensor``: ``paper`` (Eq. 10);
-- ``scenario``: ``step`` (constant intent, Eq. 17);
-- ``controller``: ``hybrid`` (Eq. 12).
+- ``scenario``: ``step`` (constant intent, Eq. 17), ``minimum-jerk`` and ``sinusoid``;
+- ``controller``: ``hybrid`` (Eq. 12), ``force-velocity``, ``pd-gravity``,
+  ``impedance``, ``transparent`` and ``admittance``.
+
+:func:`exoarm.model.components.types_of` lists what is registered.
 """
 
 from __future__ import annotations

@@ -85,6 +85,9 @@ def load_model(name_or_path: str | Path = "paper2023",
                overrides: Mapping[str, Any] | None = None) -> Model:
     """Load, override and validate a model file.
 
+    The file's own component files (``[model] components``, paths relative to the
+    file) are imported first, so that the types they define can be selected.
+
     Parameters
     ----------
     name_or_path : str or Path
@@ -92,12 +95,15 @@ def load_model(name_or_path: str | Path = "paper2023",
     overrides : mapping, optional
         Field path to value, applied before validation (see :func:`apply_overrides`).
 
-    The file's own component files (``[model] components``, paths relative to the
-    file) are imported first, so that the types they define can be selected.
-
     Returns
     -------
     Model
+
+    Raises
+    ------
+    ModelError
+        The file is missing or not TOML, or a field is unknown or out of range: one
+        line naming the field.
     """
     raw, origin, folder = _read(name_or_path)
     base = folder or Path.cwd()

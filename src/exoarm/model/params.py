@@ -302,7 +302,7 @@ class Model:
     Attributes
     ----------
     name, description, reference : str
-        From the ``[model]`` table.
+        From the ``[model]`` table (``reference`` is its ``source`` key).
     plugins : tuple of str
         Python files that define the model's own component types (absolute paths),
         imported before the model is validated.

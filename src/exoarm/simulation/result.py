@@ -58,8 +58,23 @@ class SimulationResult:
     voltages V, currents A. The metrics were accumulated during the integration; the
     force and torque signals are computed from the stored states on first access.
 
-    ``held`` is, for a sampled loop (``[control_loop]``), the command held at each
-    sample (per joint U in V, u_C in N m, the law state's rate), else None.
+    Attributes
+    ----------
+    model : Model
+        The model that ran (overrides applied).
+    t : numpy.ndarray
+        (N + 1,) sample times, s.
+    states : numpy.ndarray
+        (N + 1, n_state) states at the samples: joint angles (rad), joint speeds
+        (rad/s), then armature currents (A) if some L_a > 0, then the controller's own
+        state per joint if its law has one.
+    metrics : Metrics
+        The run's metrics (:class:`~exoarm.metrics.Metrics`).
+    stats : SolverStats
+        The integrator's counters, status and the wall time (s).
+    held : numpy.ndarray or None
+        For a sampled loop (``[control_loop]``), (N + 1, 3 n) the command held at each
+        sample: per joint U (V), then u_C (N m), then the law state's rate; else None.
     """
 
     model: Model = field(repr=False)
@@ -129,18 +144,27 @@ class SimulationResult:
                 "compile_time_s": self.stats.compile_time}
 
     def to_pandas(self) -> pd.DataFrame:
-        """All sampled signals as a DataFrame indexed by time ``t`` (s).
+        """The sampled signals as a DataFrame indexed by time ``t`` (s).
 
-        Columns are ``theta_1``.. ``omega_1``.. (joints) and ``F_H_1``.. ``e_F_1``..
-        (cuffs), numbered from 1 as in the paper.
+        Returns
+        -------
+        pandas.DataFrame
+            Per joint (numbered from 1 as in the paper): ``theta_j`` (rad), ``omega_j``
+            (rad/s), ``theta_ds_j`` (rad), ``omega_ds_j`` (rad/s), ``u_H_j``, ``u_E_j``,
+            ``u_C_j``, ``u_M_j`` (N m), ``U_s_j`` (V), ``I_a_j`` (A, if some L_a > 0),
+            ``law_state_j`` (if the law has a state); per cuff: ``F_H_c``, ``F_ds_c``,
+            ``F_ms_c``, ``e_F_c`` (N).
         """
         import pandas as pd
 
         cols: dict[str, np.ndarray] = {}
-        joint = {"theta": self.theta, "omega": self.omega, "u_H": self.u_H, "u_E": self.u_E,
+        joint = {"theta": self.theta, "omega": self.omega, "theta_ds": self.theta_ds,
+                 "omega_ds": self.omega_ds, "u_H": self.u_H, "u_E": self.u_E,
                  "u_C": self.u_C, "U_s": self.U_s, "u_M": self.u_M}
         if self.current is not None:
             joint["I_a"] = self.current
+        if self.law_state is not None:
+            joint["law_state"] = self.law_state
         for name, arr in joint.items():
             for j in range(arr.shape[1]):
                 cols[f"{name}_{j + 1}"] = arr[:, j]
@@ -151,8 +175,21 @@ class SimulationResult:
         return pd.DataFrame(cols, index=pd.Index(self.t, name="t"))
 
     def plot(self, kind: str = "angles", ax: Any = None) -> Figure:
-        """Plot one of the paper's figures: ``"angles"`` (Fig. 3), ``"velocities"``
-        (Fig. 4) or ``"forces"`` (Fig. 5). Returns the matplotlib Figure."""
+        """Plot one of the paper's figures.
+
+        Parameters
+        ----------
+        kind : str
+            ``"angles"`` (Fig. 3, rad), ``"velocities"`` (Fig. 4, rad/s) or
+            ``"forces"`` (Fig. 5, N).
+        ax : matplotlib Axes or sequence of Axes, optional
+            Where to draw (see :func:`exoarm.figures.plot_result`); default a new
+            figure.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
         from exoarm.figures import plot_result
 
         return plot_result(self, kind, ax=ax)

@@ -69,9 +69,12 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
     Raises
     ------
     ModelError
-        M(q) is not positive definite (checked before the first step).
+        M(q) is not positive definite (checked before the first step, whatever
+        ``check`` says), or an override is invalid.
     SimulationError
         The state blew up (naming the time and joint) or the step size collapsed.
+    ValueError
+        ``metrics`` is neither ``"all"`` nor ``"forces"``.
     """
     if overrides:
         model = model.with_overrides(overrides)
