@@ -37,8 +37,8 @@ def test_simulate_writes_its_signals_as_csv_to_the_last_digit(tmp_path):
     p = run("simulate", "paper2023", "--set", "scenario.T=0.5", "--csv", "--no-figures",
             "--out", str(out), cwd=tmp_path)
     assert p.returncode == 0, p.stderr
-    assert sorted(x.name for x in out.iterdir()) == ["model.json", "signals.csv",
-                                                     "summary.json"]
+    assert sorted(x.name for x in out.iterdir()) == [".exoarm-run", "model.json",
+                                                     "signals.csv", "summary.json"]
     table = pd.read_csv(out / "signals.csv", index_col="t")  # pandas reads back every bit
     ref = exoarm.simulate(exoarm.load_model("paper2023", {"scenario.T": 0.5})).to_pandas()
     assert list(table.columns) == list(ref.columns) and len(table) == 501
@@ -72,10 +72,38 @@ def test_bad_input_is_one_line_no_traceback_nothing_lost(tmp_path):
 def test_simulate_replaces_a_previous_run_whole(tmp_path):
     out = tmp_path / "run"
     out.mkdir()
+    (out / ".exoarm-run").touch()  # a run folder
     (out / "stale.txt").write_text("old")
     p = run("simulate", "planar2", "--set", "scenario.T=1", "--out", str(out), cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     assert not (out / "stale.txt").exists() and (out / "summary.json").exists()
+
+
+def test_a_folder_of_something_else_is_refused_before_any_work(tmp_path):
+    (tmp_path / "mydocs").mkdir()
+    (tmp_path / "mydocs" / "thesis.txt").write_text("months of work")
+    for args, field in [(("simulate", "--out", "mydocs"), "--out mydocs: exists and is not a"),
+                        (("optimize", "--vars", "controller.H1=1:500", "--out", "mydocs"),
+                         "--out mydocs"),
+                        (("compare", "--out", "mydocs"), "--out mydocs"),
+                        (("robustness", "--out", "mydocs"), "--out mydocs"),
+                        (("reproduce", "--out", "mydocs"), "--out mydocs"),
+                        (("simulate", "--out", "."), "--out '.': names no folder"),
+                        (("simulate", "--set", 'model.name="../mydocs"'), "model.name"),
+                        (("optimize", "--vars", "controller.H1=1:5", "--seed", "-1"), "--seed"),
+                        (("robustness", "--workers", "0"), "--workers"),
+                        (("robustness", "--controllers", ","), "--controllers"),
+                        (("optimize", "--vars", "cuffs.9.K=1:5"), "--vars cuffs.9.K"),
+                        (("optimize", "--np", "abc", "--vars", "x"),
+                         "exoarm optimize: error: argument --np"),
+                        (("nosuch",), "exoarm: error: argument command")]:
+        p = run(*args, cwd=tmp_path)
+        assert p.returncode == 2, (args, p.stderr)
+        lines = p.stderr.strip().splitlines()
+        assert len(lines) == 1 and field in lines[0], (args, p.stderr)
+        assert "Traceback" not in p.stderr and "compiling" not in p.stderr
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["mydocs"]
+    assert [x.name for x in (tmp_path / "mydocs").iterdir()] == ["thesis.txt"]
 
 
 def test_huge_requests_are_one_line_errors(tmp_path):

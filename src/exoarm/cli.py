@@ -11,9 +11,36 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from exoarm.errors import ExoarmError
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line, as exoarm's own: no usage block."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _out(args: argparse.Namespace, default: Path) -> Path:
+    """The run folder to write, checked before the work (``--out`` or ``default``)."""
+    from exoarm.runfolder import check_target
+
+    return check_target(args.out if args.out is not None else default)
+
+
+def _check_common(args: argparse.Namespace) -> None:
+    """Seeds and worker counts, before anything runs."""
+    from exoarm.errors import ModelError
+
+    for name in ("seed", "sample_seed"):
+        value = getattr(args, name, None)
+        if value is not None and not 0 <= value < 2**32:
+            raise ModelError(f"--{name.replace('_', '-')}: must be in 0..2^32 - 1, got {value}")
+    workers = getattr(args, "workers", None)
+    if workers is not None and workers < 1:
+        raise ModelError(f"--workers: must be >= 1, got {workers}")
 
 
 def _overrides(assignments: Sequence[str]) -> dict:
@@ -29,9 +56,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from exoarm.simulation.simulate import simulate
 
     model = load_model(args.model, _overrides(args.set))
+    out = _out(args, Path("runs") / model.name)
     result = simulate(model)
     summary = result.summary()
-    out = Path(args.out) if args.out else Path("runs") / model.name
     with run_folder(out) as tmp:
         write_json(tmp / "summary.json", summary)
         write_json(tmp / "model.json", model.to_mapping())
@@ -79,7 +106,13 @@ def cmd_optimize(args: argparse.Namespace) -> int:
         require_rows(args.np * args.samples, "--np x --samples")
     for v in variables:  # every variable must be a numeric field the model accepts
         for value in (v.low, v.high):
-            model.with_overrides({v.path: value})
+            try:
+                model.with_overrides({v.path: value})
+            except ModelError as exc:  # it was said as an override: say it as --vars
+                text = str(exc)
+                raise ModelError("--vars " + text.removeprefix("--set ") if
+                                 text.startswith("--set ") else f"--vars {v.path}: {text}"
+                                 ) from None
         node = model.to_mapping()
         for part in v.path.split("."):
             node = node[int(part) - 1] if isinstance(node, list) else node.get(part)
@@ -87,17 +120,17 @@ def cmd_optimize(args: argparse.Namespace) -> int:
             raise ModelError(f"--vars {v.path}: not a numeric field of the model")
     if args.np < 2 or args.generations < 0:
         raise ModelError("--np must be >= 2 and --generations >= 0")
-    if args.landscape < 0:
-        raise ModelError(f"--landscape: must be >= 0, got {args.landscape}")
+    if args.landscape < 0 or args.landscape == 1:
+        raise ModelError(f"--landscape: must be 0 (none) or >= 2, got {args.landscape}")
     require_rows(args.np * (args.generations + 1), "--np x (--generations + 1)")
     if len(variables) == 2:
         require_rows(args.landscape ** 2 * (args.samples if objective.robust else 1),
                      f"--landscape {args.landscape}")
+    out = _out(args, Path("runs") / f"optimize-{model.name}")
     phases = Progress(enabled=False if args.quiet else None)
     result = tune(model, variables, objective, np_=args.np, generations=args.generations,
                   seed=args.seed, store=args.store, workers=args.workers,
                   progress=None if not args.quiet else (lambda line: None), phases=phases)
-    out = Path(args.out) if args.out else Path("runs") / f"optimize-{model.name}"
     check = _tight_check(model, variables, objective, result)
     with run_folder(out) as tmp:
         summary = {**result.summary(), "objective": objective.text, "np": args.np,
@@ -163,13 +196,12 @@ def _tight_check(model: Any, variables: Any, objective: Any,
             **({"failed": e.message or f"status {e.status}"} if e.status != 0 else {})}
 
 
-def _report(args: argparse.Namespace, default_out: Path, name: str, result: dict,
+def _report(args: argparse.Namespace, out: Path, name: str, result: dict,
             title: str, lines: list[str], draw: Any) -> int:
     """Write ``<name>.json``, ``<name>.md`` (title and table) and the figures (``draw``
-    into the folder) into the run folder at once; print the JSON or the table."""
+    into the folder) into the run folder ``out`` at once; print the JSON or the table."""
     from exoarm.runfolder import run_folder, write_json
 
-    out = Path(args.out) if args.out else default_out
     with run_folder(out) as tmp:
         write_json(tmp / f"{name}.json", result)
         (tmp / f"{name}.md").write_text(f"# {title}\n\n" + "\n".join(lines) + "\n",
@@ -191,13 +223,14 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
     model = load_model(args.model, _overrides(args.set))
     names = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    out = _out(args, Path("runs") / f"compare-{model.name}")
     result, runs = compare(model, names, scenario=args.scenario, tune=args.tune,
                            objective=args.objective, budget=args.budget, seed=args.seed,
                            workers=args.workers,
                            progress=Progress(enabled=False if args.quiet else None))
     how = (f"tuned by BCMO, {args.budget} evaluations, seed {args.seed}" if args.tune
            else "shipped gains")
-    return _report(args, Path("runs") / f"compare-{model.name}", "compare", result,
+    return _report(args, out, "compare", result,
                    f"Controllers on {model.name}, {result['scenario']} scenario ({how})",
                    table(result), lambda folder: save_overlays(runs, folder))
 
@@ -208,8 +241,13 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     from exoarm.reports.robustness import robustness, table, violin_figure
 
     model = load_model(args.model, _overrides(args.set))
+    from exoarm.errors import ModelError
+
     names = ([c.strip() for c in args.controllers.split(",") if c.strip()]
-             if args.controllers else None)
+             if args.controllers is not None else None)
+    if names == []:
+        raise ModelError(f"--controllers {args.controllers!r}: names no controller type")
+    out = _out(args, Path("runs") / f"robustness-{model.name}")
     from exoarm.simulation.cluster import connect
 
     client = connect(args.scheduler)
@@ -220,7 +258,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     finally:
         if client is not None:
             client.close()
-    return _report(args, Path("runs") / f"robustness-{model.name}", "robustness", result,
+    return _report(args, out, "robustness", result,
                    f"Robustness of {model.name}: {args.samples} samples, seed {args.seed}",
                    table(result), lambda folder: violin_figure(result, folder / "robustness.png"))
 
@@ -229,7 +267,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from exoarm.progress import Progress
     from exoarm.reports.reproduce import reproduce
 
-    out = Path(args.out)
+    out = _out(args, Path("runs/reproduce"))
     if args.quiet:
         from exoarm.simulation import compiled
 
@@ -260,7 +298,7 @@ EXAMPLES = {
 def build_parser() -> argparse.ArgumentParser:
     from exoarm import __version__
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="exoarm", description="Simulate, tune and compare controllers of an upper-limb "
         "exoskeleton and its wearer.", epilog="example:\n  exoarm reproduce",
         formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -363,7 +401,7 @@ def build_parser() -> argparse.ArgumentParser:
     rob.set_defaults(func=cmd_robustness)
 
     rep = command("reproduce", "reproduce the paper under each reading")
-    rep.add_argument("--out", default="runs/reproduce", help="run folder")
+    rep.add_argument("--out", help="run folder (default runs/reproduce)")
     rep.add_argument("--model", default="paper2023", help=argparse.SUPPRESS)
     rep.add_argument("--study", choices=("short", "full", "quick", "none"), default="short",
                      help="optimization study: short (30 x 30 grid, 2 seeds, the other "
@@ -383,6 +421,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``exoarm`` command."""
     args = build_parser().parse_args(argv)
     try:
+        _check_common(args)
         return args.func(args)
     except ExoarmError as exc:
         print(f"exoarm: error: {exc}", file=sys.stderr)

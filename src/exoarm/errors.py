@@ -17,3 +17,7 @@ class ModelError(ExoarmError, ValueError):
 
 class SimulationError(ExoarmError, RuntimeError):
     """A simulation did not reach its final time (blow-up or step-size collapse)."""
+
+
+class OutputError(ExoarmError, ValueError):
+    """A run folder cannot be written where asked (checked before the work starts)."""

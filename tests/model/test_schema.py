@@ -74,6 +74,18 @@ def test_pi_strings_in_dh(paper):
     ({"scenario.theta_ds": [0.1, 0.2]}, "scenario.theta_ds", "expected 4 values"),
     ({"cuffs.2.K": -1.0}, "cuffs.2.K", ">= 0"),
     ({"cuffs.2.spring": 1.0}, "cuffs.2.spring", "unknown key (allowed: B, Fmax, K, axis,"),
+    ({"arm.dh.1.alpha": "pi/0"}, "arm.dh.1.alpha", "divides pi by zero"),
+    ({"arm.dh.1.alpha": ".pi"}, "arm.dh.1.alpha", "a multiple of pi like"),
+    ({"arm.dh.1.alpha": "-.pi/2"}, "arm.dh.1.alpha", "a multiple of pi like"),
+    ({"solver.rtol": 5.0}, "solver.rtol", "must be < 1"),
+    ({"solver.rtol": 1.0}, "solver.rtol", "must be < 1"),
+    # the name is the default run folder runs/NAME: never a path out of runs/, nor runs/
+    ({"model.name": "../../victim"}, "model.name", "must be a folder name"),
+    ({"model.name": "a/b"}, "model.name", "must be a folder name"),
+    ({"model.name": ""}, "model.name", "must be a folder name"),
+    ({"model.name": ".."}, "model.name", "must be a folder name"),
+    ({"model.name": [1, 2]}, "model.name", "expected a string"),
+    ({"model.description": [1]}, "model.description", "expected a string"),
 ])
 def test_invalid_fields_get_one_line_naming_them(overrides, field, problem):
     with pytest.raises(ModelError) as exc:
@@ -81,6 +93,25 @@ def test_invalid_fields_get_one_line_naming_them(overrides, field, problem):
     msg = str(exc.value)
     assert "\n" not in msg
     assert f": {field}" in msg and problem in msg, msg
+
+
+def test_a_model_file_without_a_name_is_named_by_its_file(tmp_path):
+    from importlib import resources
+
+    text = (resources.files("exoarm.model") / "models" / "paper2023.toml").read_text()
+    lines = [ln for ln in text.splitlines() if not ln.startswith("name")]
+    assert len(lines) == len(text.splitlines()) - 1  # the one name line of [model]
+    path = tmp_path / "my arm.toml"
+    path.write_text("\n".join(lines))
+    assert exoarm.load_model(path).name == "my arm"  # not the path: runs/<path> was it
+
+
+def test_a_file_not_in_utf8_is_one_line(tmp_path):
+    bad = tmp_path / "binary.toml"
+    bad.write_bytes(b"\xff\xfe\x00bad")
+    with pytest.raises(ModelError, match=r"binary.toml: not a text file in UTF-8 \(byte 0") as exc:
+        exoarm.load_model(bad)
+    assert "\n" not in str(exc.value)
 
 
 def test_paper_variant_needs_the_paper_arm(planar):

@@ -12,7 +12,7 @@ import numpy as np
 import exoarm
 from exoarm.model.schema import build_model
 from exoarm.model.uncertainty import sample
-from exoarm.reports.robustness import robustness
+from exoarm.reports.robustness import robustness, table
 
 ENTRIES = [{"path": "cuffs.4.K", "distribution": "uniform", "spread": 0.2, "relative": True},
            {"path": "masses.3.mass", "distribution": "normal", "std": 0.2, "relative": True,
@@ -104,6 +104,10 @@ def test_a_sample_the_model_rejects_fails_alone_and_the_store_knows_the_spread(p
     result = robustness(model, samples=6, seed=1)
     e = result["controllers"]["hybrid"]
     assert 0 < e["failed"] <= 6 and np.isnan(e["values"]["rms_eF4"]).sum() == e["failed"]
+    first = e["first_failure"]  # and the report says why
+    assert np.isnan(e["values"]["rms_eF4"][first["sample"]])
+    assert np.isfinite(e["values"]["rms_eF4"][:first["sample"]]).all()
+    assert "solver.dt" in first["message"] and first["message"] in "\n".join(table(result))
     db = tmp_path / "s.sqlite"
     narrow = _model(paper, [{"path": "cuffs.4.K", "distribution": "uniform", "spread": 0.1,
                              "relative": True}])

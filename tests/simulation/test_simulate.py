@@ -176,6 +176,23 @@ def test_blow_up_names_time_and_joint(paper):
     assert np.isinf(batch.rms_eF[1]).all() and "joint" in batch.messages[1]
 
 
+def test_a_refused_state_shrinks_the_step_until_the_run_ends():
+    # angles near overflow make the wearer's forces nan, so the system refuses the
+    # state (ok false) while the error estimate, which passes over nan, is 0: the step
+    # must shrink, not grow without end (it did, and the run never returned)
+    import subprocess
+    import sys
+
+    code = ("import exoarm; m = exoarm.load_model('paper2023', {'scenario.theta0': "
+            "[1e306, 0, 0, 0], 'scenario.T': 0.001}); r = exoarm.simulate(m, check=False); "
+            "print(r.stats.status, r.stats.nreject)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr
+    status, nreject = (int(x) for x in out.stdout.split())
+    assert status != 0 and 0 < nreject < 2000  # down to 16 eps(t) from the first step
+
+
 def test_result_exports(paper):
     r = exoarm.simulate(paper, overrides={"scenario.T": 1.0})
     df = r.to_pandas()

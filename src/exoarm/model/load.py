@@ -30,7 +30,14 @@ def _read(name_or_path: str | Path) -> tuple[dict[str, Any], str, Path | None]:
         res = resources.files("exoarm.model") / "models" / f"{name_or_path}.toml"
         text, origin, folder = res.read_text(encoding="utf-8"), f"{name_or_path}.toml", None
     elif text_path.is_file():
-        text, origin = text_path.read_text(encoding="utf-8"), str(text_path)
+        origin = str(text_path)
+        try:
+            text = text_path.read_text(encoding="utf-8")
+        except UnicodeDecodeError as exc:
+            raise ModelError(f"{origin}: not a text file in UTF-8 (byte {exc.start}: "
+                             f"{exc.reason})") from None
+        except OSError as exc:
+            raise ModelError(f"{origin}: cannot be read ({exc.strerror or exc})") from None
         folder = text_path.resolve().parent
     else:
         raise ModelError(f"model {str(name_or_path)!r}: no such file and no shipped model "

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
 from exoarm.errors import ModelError
@@ -112,12 +113,19 @@ class Checker:
 
     def _parse_pi(self, text: str, path: str) -> float:
         m = _PI_RE.match(text)
+        wrong = self.fail(path, "expected a number or a multiple of pi like '-pi/2', "
+                          f"got {text!r}")
         if not m:
-            raise self.fail(path, "expected a number or a multiple of pi like '-pi/2', "
-                            f"got {text!r}")
+            raise wrong
         coef = m.group(1).replace(" ", "")
-        k = 1.0 if coef in ("", "+") else -1.0 if coef == "-" else float(coef)
-        return k * math.pi / (float(m.group(2)) if m.group(2) else 1.0)
+        try:
+            k = 1.0 if coef in ("", "+") else -1.0 if coef == "-" else float(coef)
+            divisor = float(m.group(2)) if m.group(2) else 1.0
+        except ValueError:  # a sign or a point without digits ("-.pi")
+            raise wrong from None
+        if divisor == 0.0:
+            raise self.fail(path, f"divides pi by zero: {text!r}")
+        return k * math.pi / divisor
 
     def positive(self, value: Any, path: str) -> float:
         x = self.number(value, path)
@@ -197,6 +205,28 @@ def _component(ck: Checker, kind: str, raw: Mapping[str, Any], n: int) -> Compon
             raise ck.fail(f"{section}.{p.name}", f"missing ({spec.name!r} needs it)")
         values.append((p.name, param_value(ck, spec, p.name, value, f"{section}.{p.name}", n)))
     return Component(spec.name, tuple(values))
+
+
+MAX_NAME = 100
+
+
+def _model_name(ck: Checker, value: Any) -> str:
+    """The model's name: it names the default run folder (``runs/NAME``), so it must be
+    one folder name, not a path."""
+    if not isinstance(value, str):
+        raise ck.fail("model.name", f"expected a string, got {_written(value)}")
+    bad = [c for c in value if c in "/\\" or ord(c) < 32]
+    if not value.strip() or value.startswith(".") or bad or len(value) > MAX_NAME:
+        raise ck.fail("model.name", f"must be a folder name (1 to {MAX_NAME} characters, no "
+                      f"path separator or control character, not starting with '.'), got "
+                      f"{value!r}")
+    return value
+
+
+def _text(ck: Checker, value: Any, path: str) -> str:
+    if not isinstance(value, str):
+        raise ck.fail(path, f"expected a string, got {_written(value)}")
+    return value
 
 
 def build_model(raw: Mapping[str, Any], *, origin: str = "model") -> Model:
@@ -346,8 +376,13 @@ def build_model(raw: Mapping[str, Any], *, origin: str = "model") -> Model:
                     max_steps=ck.integer(so["max_steps"], "solver.max_steps", 1, 10**9),
                     refine=ck.integer(so["refine"], "solver.refine", 0, 16))
 
-    model = Model(name=str(meta.get("name", origin)), description=str(meta.get("description", "")),
-                  reference=str(meta.get("source", "")), plugins=tuple(plugins), arm=arm,
+    if solver.rtol >= 1.0:
+        raise ck.fail("solver.rtol", f"must be < 1 (a relative error of 100 % or more "
+                      f"accepts any step), got {solver.rtol:g}")
+    model = Model(name=_model_name(ck, meta.get("name", Path(origin).stem)),
+                  description=_text(ck, meta.get("description", ""), "model.description"),
+                  reference=_text(ck, meta.get("source", ""), "model.source"),
+                  plugins=tuple(plugins), arm=arm,
                   variant=variant, motors=motors, human=human, cuffs=tuple(cuffs),
                   controller=controller, desired_force=desired_force,
                   force_sensor=force_sensor, disturbance=disturbance, scenario=scenario,

@@ -30,6 +30,11 @@ CREATE TABLE IF NOT EXISTS evaluations (
 """
 
 
+COLUMNS = {"runs": {"run_key", "config", "created"},
+           "evaluations": {"run_key", "idx", "x", "objective", "metrics", "status", "message",
+                           "wall_time", "written"}}
+
+
 def run_key(config: dict[str, Any]) -> str:
     """Stable hash of a run configuration."""
     text = json.dumps(config, sort_keys=True, separators=(",", ":"), default=str)
@@ -44,6 +49,7 @@ class Store:
         self.key = run_key(config)
         try:
             self.db = sqlite3.connect(self.path, timeout=30.0)
+            self._check_tables()  # before anything is written into another program's file
             self.db.execute("PRAGMA journal_mode=WAL")
             self.db.executescript(SCHEMA)
             self.db.execute("INSERT OR IGNORE INTO runs VALUES (?, ?, ?)",
@@ -52,6 +58,19 @@ class Store:
             self.db.commit()
         except sqlite3.DatabaseError as exc:
             raise ExoarmError(f"--store {self.path}: not a usable SQLite file ({exc})") from None
+
+    def _check_tables(self) -> None:
+        tables = {name for (name,) in self.db.execute(
+            "SELECT name FROM sqlite_master WHERE type = 'table'")}
+        if not tables:
+            return
+        for table, columns in COLUMNS.items():
+            found = {row[1] for row in self.db.execute(f"PRAGMA table_info({table})")}
+            if found != columns:
+                self.db.close()
+                raise ExoarmError(f"--store {self.path}: an SQLite file of something else "
+                                  f"(no exoarm table {table!r} with its columns); it is left "
+                                  "as it was, give another file")
 
     def close(self) -> None:
         """Close the connection."""

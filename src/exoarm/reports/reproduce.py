@@ -21,7 +21,7 @@ from exoarm.model.load import load_model
 from exoarm.model.params import Model
 from exoarm.progress import QUIET, Progress
 from exoarm.reports.drawing import Job, draw_all
-from exoarm.runfolder import run_folder, write_json
+from exoarm.runfolder import check_target, run_folder, write_json
 from exoarm.simulation.result import SimulationResult
 from exoarm.simulation.simulate import simulate_many
 
@@ -155,6 +155,7 @@ def reproduce(out: str | Path, *, model: str = "paper2023", study: str = "short"
     sizes: dict[str, Any] = {**OS.SIZES, "none": None}
     if study not in sizes:
         raise ValueError(f"study must be one of {', '.join(sizes)}, got {study!r}")
+    check_target(out)  # before minutes of work, not after
     from exoarm.reports import warm
 
     # the study's and the comparison's lane kernels compile on the idle core meanwhile

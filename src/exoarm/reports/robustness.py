@@ -85,13 +85,16 @@ def robustness(model: Model, controllers: Sequence[str] | None = None, *, sample
         m = with_controller(certain, c)
         if gains and c in gains:
             m = m.with_overrides({f"controller.{p}": v for p, v in gains[c].items()})
-        values, status = _run(m, rows, metric_names(model), workers, client, store,
+        values, status, messages = _run(m, rows, metric_names(model), workers, client, store,
                               {"entries": out["uncertainty"], "seed": seed},
                               progress, f"{phase or f'robustness {k}/{len(names)}'} ({c})")
         failed = int(np.sum(np.array(status) != 0))
+        first = next((i for i, st in enumerate(status) if st != 0), None)
         out["controllers"][c] = {
             "gains": dict(m.controller.params), "failed": failed,
             "failure_rate": failed / samples,
+            "first_failure": None if first is None else {"sample": first,
+                                                         "message": messages[first]},
             "stats": {name: _stats(v) for name, v in values.items()},
             "values": values,
         }
@@ -103,23 +106,26 @@ STORE_CHUNK = 256  # samples per committed chunk with a store
 
 def _run(model: Model, rows: list[dict[str, float]], names: Sequence[str],
          workers: int | None, client: Any, store: Any, sampling: dict[str, Any],
-         progress: Progress, phase_name: str) -> tuple[dict[str, list[float]], list[int]]:
+         progress: Progress, phase_name: str
+         ) -> tuple[dict[str, list[float]], list[int], list[str]]:
     """Each metric's value on each sample (nan where the run failed or the model rejects
-    the sample), and the statuses; with a store, only the samples it lacks are
-    simulated (its key: the model, the uncertainty entries and the seed)."""
+    the sample), the statuses and the failures' messages; with a store, only the
+    samples it lacks are simulated (its key: the model, the uncertainty entries and the
+    seed)."""
     from exoarm.optimization.evaluator import Evaluation
     from exoarm.optimization.store import Store
 
     n = len(rows)
     values: dict[str, list[float]] = {name: [math.nan] * n for name in names}
     status = [0] * n
+    messages = [""] * n
     db = None
     if store is not None:  # the key leaves out the size: a larger set extends it
         db = Store(store, {"study": "robustness", "model": model.to_mapping(), **sampling})
         known = db.load()
-        for i, (_, _, metrics, st, _) in known.items():
+        for i, (_, _, metrics, st, msg) in known.items():
             if i < n:
-                status[i] = st
+                status[i], messages[i] = st, msg
                 for name in names:
                     values[name][i] = metrics["values"][name]
         todo = [i for i in range(n) if i not in known]
@@ -133,7 +139,7 @@ def _run(model: Model, rows: list[dict[str, float]], names: Sequence[str],
                 b = _batch(model, [rows[i] for i in chunk], workers, client,
                            lambda d, s=start: phase.update(s + d))
                 for j, i in enumerate(chunk):
-                    status[i] = int(b.status[j])
+                    status[i], messages[i] = int(b.status[j]), b.messages[j]
                     m = b.metrics[j].to_dict() if b.status[j] == 0 else None
                     for name in names:
                         values[name][i] = metric_value(m, name) if m else math.nan
@@ -147,7 +153,7 @@ def _run(model: Model, rows: list[dict[str, float]], names: Sequence[str],
     finally:
         if db is not None:
             db.close()
-    return values, status
+    return values, status, messages
 
 
 REJECTED = -1  # status of a sample the model rejects (two fields at odds, say)
@@ -189,14 +195,18 @@ def _stats(values: Sequence[float]) -> dict[str, float]:
 
 
 def table(result: dict[str, Any]) -> list[str]:
-    """Markdown: one row per controller and metric."""
+    """Markdown: one row per controller and metric, then why the first failed run of each
+    controller failed."""
     lines = ["| Controller | Metric | Median | 5 % | 95 % | Worst | Failed |",
              "|---|---|---|---|---|---|---|"]
     for c, e in result["controllers"].items():
         for name, s in e["stats"].items():
             lines.append(f"| {c} | {name} | {s['median']:.4g} | {s['q05']:.4g} | "
                          f"{s['q95']:.4g} | {s['worst']:.4g} | {e['failure_rate']:.1%} |")
-    return lines
+    why = [f"- {c}: {e['failed']} of {result['samples']} runs failed; the first, sample "
+           f"{e['first_failure']['sample']}: {e['first_failure']['message']}"
+           for c, e in result["controllers"].items() if e.get("first_failure")]
+    return lines + ([""] + why if why else [])
 
 
 def violin_figure(result: dict[str, Any], path: Any) -> None:

@@ -380,8 +380,8 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
             err = 0.0
             if adaptive:
                 err = lget(V, V_ERR, l) * absh
-                if not math.isfinite(err):
-                    err = math.inf
+                if not (ok and math.isfinite(err)):  # a refused or non-finite state
+                    err = math.inf  # shrinks the step tenfold, never grows it
             if adaptive and (err > p[RTOL] or not ok):
                 cnt[b, CNT_NREJECT] += 1
                 hmin = 16.0 * np.spacing(t)

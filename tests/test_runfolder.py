@@ -1,0 +1,61 @@
+"""Run folders: written whole or not at all, and only ever in place of a run folder."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+from exoarm.errors import OutputError
+from exoarm.runfolder import MARKER, check_target, run_folder
+
+
+def _snapshot(folder):
+    return {p.relative_to(folder).as_posix(): p.read_bytes() if p.is_file() else None
+            for p in sorted(folder.rglob("*"))}
+
+
+def test_what_is_not_a_run_folder_is_refused_and_left_as_it_was(tmp_path):
+    (tmp_path / "thesis").mkdir()
+    (tmp_path / "thesis" / "chapter1.tex").write_text("months of work")
+    (tmp_path / "result.txt").write_text("a file")
+    before = _snapshot(tmp_path)
+    for target, problem in [(tmp_path / "thesis", "is not a run folder"),
+                            (tmp_path / "result.txt", "is not a folder"),
+                            (tmp_path / "result.txt" / "sub", "cannot write a folder there"),
+                            (".", "names no folder of its own"),
+                            ("", "names no folder of its own"),
+                            (tmp_path / "thesis" / "..", "names no folder of its own")]:
+        with pytest.raises(OutputError, match=problem) as exc:
+            check_target(target, "--out")
+        assert str(exc.value).startswith("--out ") and "\n" not in str(exc.value)
+        with pytest.raises(OutputError), run_folder(target):
+            pytest.fail("the work must not start")
+    assert _snapshot(tmp_path) == before
+
+
+def test_a_run_folder_an_empty_one_or_a_new_path_is_accepted(tmp_path):
+    (tmp_path / "empty").mkdir()
+    (tmp_path / "old").mkdir()  # written before the marker existed
+    (tmp_path / "old" / "summary.json").write_text("{}")
+    for name in ("empty", "old", "new/deeper"):
+        assert check_target(tmp_path / name) == tmp_path / name
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["empty", "old"]  # nothing made
+
+
+def test_a_run_replaces_the_previous_run_whole_and_is_marked(tmp_path):
+    target = tmp_path / "run"
+    with run_folder(target) as tmp:
+        (tmp / "a.txt").write_text("first")
+    assert (target / MARKER).is_file() and (target / "a.txt").read_text() == "first"
+    umask = os.umask(0)
+    os.umask(umask)
+    assert target.stat().st_mode & 0o777 == 0o777 & ~umask  # as mkdir makes it
+    with run_folder(target) as tmp:
+        (tmp / "b.txt").write_text("second")
+    assert sorted(p.name for p in target.iterdir()) == [MARKER, "b.txt"]
+    with pytest.raises(RuntimeError), run_folder(target) as tmp:
+        (tmp / "c.txt").write_text("half")
+        raise RuntimeError("the work failed")
+    assert sorted(p.name for p in target.iterdir()) == [MARKER, "b.txt"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # no temporary left
