@@ -88,7 +88,8 @@ def test_command_writes_the_table_json_and_figures(tmp_path):
 ])
 def test_bad_input_is_one_line(tmp_path, args, field):
     out = tmp_path / "cmp"
-    out.mkdir()
+    out.mkdir()  # an earlier run
+    (out / ".exoarm-run").touch()
     (out / "keep.txt").write_text("earlier")
     p = _cli(*args, "--out", str(out), cwd=tmp_path)
     assert p.returncode == 2
