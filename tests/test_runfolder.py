@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import pytest
 
@@ -25,7 +26,11 @@ def test_what_is_not_a_run_folder_is_refused_and_left_as_it_was(tmp_path):
                             (tmp_path / "result.txt" / "sub", "cannot write a folder there"),
                             (".", "names no folder of its own"),
                             ("", "names no folder of its own"),
-                            (tmp_path / "thesis" / "..", "names no folder of its own")]:
+                            ("..", "names no folder of its own"),
+                            (tmp_path / "thesis" / "..", "is not a run folder"),  # tmp_path
+                            # a folder that does not exist yet, then "..": the kernel
+                            # reads it once the folder is made, and reaches thesis/
+                            (tmp_path / "new" / ".." / "thesis", "is not a run folder")]:
         with pytest.raises(OutputError, match=problem) as exc:
             check_target(target, "--out")
         assert str(exc.value).startswith("--out ") and "\n" not in str(exc.value)
@@ -59,3 +64,28 @@ def test_a_run_replaces_the_previous_run_whole_and_is_marked(tmp_path):
         raise RuntimeError("the work failed")
     assert sorted(p.name for p in target.iterdir()) == [MARKER, "b.txt"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # no temporary left
+
+
+def test_an_old_run_folder_holds_only_what_exoarm_wrote(tmp_path):
+    (tmp_path / "run").mkdir()
+    for name in ("report.md", "summary.json", "fig3_joint_angles.png"):
+        (tmp_path / "run" / name).write_text("x")
+    (tmp_path / "run" / "readings").mkdir()
+    assert check_target(tmp_path / "run") == tmp_path / "run"
+    (tmp_path / "project").mkdir()  # a folder of the user's with a report.md of its own
+    (tmp_path / "project" / "report.md").write_text("notes")
+    (tmp_path / "project" / "main.c").write_text("int main;")
+    with pytest.raises(OutputError, match="is not a run folder"):
+        check_target(tmp_path / "project")
+
+
+def test_a_target_taken_while_the_work_ran_keeps_both(tmp_path):
+    target = tmp_path / "run"
+    with pytest.raises(OutputError, match="no longer a run folder.*the results are in") as exc:
+        with run_folder(target) as tmp:
+            (tmp / "result.txt").write_text("hours of work")
+            target.mkdir()  # meanwhile, someone else's folder appears there
+            (target / "theirs.txt").write_text("theirs")
+    kept = str(exc.value).rsplit("the results are in ", 1)[1]
+    assert (Path(kept) / "result.txt").read_text() == "hours of work"
+    assert [p.name for p in target.iterdir()] == ["theirs.txt"]

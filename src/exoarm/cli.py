@@ -24,10 +24,20 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _out(args: argparse.Namespace, default: Path) -> Path:
-    """The run folder to write, checked before the work (``--out`` or ``default``)."""
+    """The run folder to write, checked before the work (``--out`` or ``default``); a
+    ``--store`` must lie outside it (the run folder is replaced whole)."""
+    import os
+
+    from exoarm.errors import OutputError
     from exoarm.runfolder import check_target
 
-    return check_target(args.out if args.out is not None else default)
+    out = check_target(args.out if args.out is not None else default)
+    store = getattr(args, "store", None)
+    if store is not None and Path(os.path.abspath(store)).is_relative_to(
+            Path(os.path.abspath(out))):
+        raise OutputError(f"--store {store}: inside the run folder {out}, which the run "
+                          "replaces whole; put the store elsewhere")
+    return out
 
 
 def _check_common(args: argparse.Namespace) -> None:
@@ -36,8 +46,8 @@ def _check_common(args: argparse.Namespace) -> None:
 
     for name in ("seed", "sample_seed"):
         value = getattr(args, name, None)
-        if value is not None and not 0 <= value < 2**32:
-            raise ModelError(f"--{name.replace('_', '-')}: must be in 0..2^32 - 1, got {value}")
+        if value is not None and not 0 <= value < 2**31:
+            raise ModelError(f"--{name.replace('_', '-')}: must be in 0..2^31 - 1, got {value}")
     workers = getattr(args, "workers", None)
     if workers is not None and workers < 1:
         raise ModelError(f"--workers: must be >= 1, got {workers}")

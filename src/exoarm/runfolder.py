@@ -24,70 +24,112 @@ MARKER = ".exoarm-run"
 """An empty file in every run folder exoarm writes: what may be replaced."""
 
 RUN_FILES = ("summary.json", "best.json", "compare.json", "robustness.json", "report.md")
-"""Files that mark a run folder written before :data:`MARKER` existed."""
+"""One of these marks a run folder written before :data:`MARKER` existed, if every
+entry at its top is a file of the kinds in :data:`OLD_RUN_ENTRIES` (or ``readings/``)."""
 
-_UMASK = os.umask(0)
-os.umask(_UMASK)
+OLD_RUN_ENTRIES = (".png", ".json", ".md", ".csv")
+
+
+def _umask() -> int:
+    try:  # Linux says it without changing it
+        with open("/proc/self/status", encoding="ascii") as f:
+            return next(int(ln.split()[1], 8) for ln in f if ln.startswith("Umask:"))
+    except (OSError, StopIteration, ValueError):
+        mask = os.umask(0o22)
+        os.umask(mask)
+        return mask
 
 
 def is_run_folder(path: Path) -> bool:
-    """Whether ``path`` is a folder exoarm may replace: an empty one, or a run folder."""
+    """Whether ``path`` is a folder exoarm may replace: an empty one, one it marked
+    (:data:`MARKER`), or one it wrote before it marked them."""
     if not path.is_dir() or path.is_symlink():
         return False
-    return ((path / MARKER).is_file() or any((path / f).is_file() for f in RUN_FILES)
-            or not any(path.iterdir()))
+    if (path / MARKER).is_file():
+        return True
+    entries = list(path.iterdir())
+    return not entries or (
+        any((path / f).is_file() for f in RUN_FILES)
+        and all((e.is_file() and e.suffix in OLD_RUN_ENTRIES)
+                or (e.is_dir() and e.name == "readings") for e in entries))
 
 
 def check_target(target: str | Path, option: str = "--out") -> Path:
     """``target`` as a run folder to write, or an :class:`~exoarm.errors.OutputError`
     naming ``option``: call it before the work whose results go there.
 
-    The target must not exist, or be a run folder (or an empty folder), and the nearest
-    existing folder above it must take a new folder. Nothing is created.
+    The target must not exist, or be a run folder (:func:`is_run_folder`), and the
+    nearest existing folder above it must take a new folder. Nothing is created. The
+    path comes back normalized (``a/../b`` is ``b``), so that what was checked is what
+    is written, whatever folders are made on the way.
     """
-    text, target = str(target), Path(target)
-    if text.strip() == "" or target.name in ("", ".", ".."):
+    text = str(target)
+    if text.strip() == "":
         raise OutputError(f"{option} {text!r}: names no folder of its own; give the "
                           "folder to write the run into")
-    if target.is_symlink() or (target.exists() and not target.is_dir()):
-        raise OutputError(f"{option} {target}: exists and is not a folder; give another "
-                          "path")
-    if target.exists() and not is_run_folder(target):
-        raise OutputError(f"{option} {target}: exists and is not a run folder (no "
-                          f"{MARKER}, and not empty), so it is left alone; give another "
-                          "path or remove it")
-    ancestor = target.absolute().parent  # the nearest folder that exists takes a new one
-    while not ancestor.exists() and ancestor != ancestor.parent:
-        ancestor = ancestor.parent
+    target = Path(os.path.normpath(text))
+    if target.name in ("", ".", ".."):
+        raise OutputError(f"{option} {text!r}: names no folder of its own; give the "
+                          "folder to write the run into")
     try:
+        if target.is_symlink() or (target.exists() and not target.is_dir()):
+            raise OutputError(f"{option} {target}: exists and is not a folder; give "
+                              "another path")
+        if os.path.ismount(target):
+            raise OutputError(f"{option} {target}: is a mount point; give a folder in it")
+        if target.exists() and not is_run_folder(target):
+            raise OutputError(f"{option} {target}: exists and is not a run folder (no "
+                              f"{MARKER}, and not empty), so it is left alone; give "
+                              "another path or remove it")
+        ancestor = target.absolute().parent  # the nearest folder that exists
+        while not ancestor.exists() and ancestor != ancestor.parent:
+            ancestor = ancestor.parent
         if not ancestor.is_dir():
             raise NotADirectoryError(f"{ancestor} is a file")
-        os.rmdir(tempfile.mkdtemp(prefix=f".{target.name}.probe-", dir=ancestor))
+        probe = tempfile.mkdtemp(prefix=f".{target.name}.probe-", dir=ancestor)
     except OSError as exc:
         raise OutputError(f"{option} {target}: cannot write a folder there "
                           f"({exc.strerror or exc})") from None
+    try:
+        os.rmdir(probe)
+    except OSError:
+        pass  # an empty hidden folder; the target itself is writable
     return target
 
 
 @contextmanager
 def run_folder(target: str | Path, option: str = "--out") -> Iterator[Path]:
     """Yield a temporary folder; on success it becomes ``target`` (checked by
-    :func:`check_target` first)."""
+    :func:`check_target` first, and again before it is replaced)."""
     target = check_target(target, option)
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
     try:
         yield tmp
         (tmp / MARKER).touch()
-        os.chmod(tmp, 0o777 & ~_UMASK)  # as a plain mkdir would (mkdtemp makes 0700)
+        mode = tmp.stat().st_mode & 0o7000  # the setgid bit a shared folder gives
+        os.chmod(tmp, mode | (0o777 & ~_umask()))  # as mkdir would (mkdtemp makes 0700)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+    kept = f"the results are in {tmp}"
+    if target.exists() and not is_run_folder(target):  # changed while the work ran
+        raise OutputError(f"{option} {target}: is no longer a run folder, so it is left "
+                          f"alone; {kept}")
     old = None
-    if target.exists():
-        old = target.with_name(f".{target.name}.old-{tmp.name.rsplit('-', 1)[-1]}")
-        target.rename(old)
-    tmp.rename(target)
+    try:
+        if target.exists():
+            old = target.with_name(f".{target.name}.old-{tmp.name.rsplit('-', 1)[-1]}")
+            target.rename(old)
+        tmp.rename(target)
+    except OSError as exc:
+        if old is not None and not target.exists():
+            try:
+                old.rename(target)  # the previous run back in place
+            except OSError:
+                kept += f", the previous run in {old}"
+        raise OutputError(f"{option} {target}: could not be put in place "
+                          f"({exc.strerror or exc}); {kept}") from None
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)
 

@@ -85,6 +85,7 @@ def test_pi_strings_in_dh(paper):
     ({"model.name": ""}, "model.name", "must be a folder name"),
     ({"model.name": ".."}, "model.name", "must be a folder name"),
     ({"model.name": [1, 2]}, "model.name", "expected a string"),
+    ({"model.name": "D:victim"}, "model.name", "must be a folder name"),
     ({"model.description": [1]}, "model.description", "expected a string"),
 ])
 def test_invalid_fields_get_one_line_naming_them(overrides, field, problem):
@@ -104,6 +105,9 @@ def test_a_model_file_without_a_name_is_named_by_its_file(tmp_path):
     path = tmp_path / "my arm.toml"
     path.write_text("\n".join(lines))
     assert exoarm.load_model(path).name == "my arm"  # not the path: runs/<path> was it
+    odd = tmp_path / ".toml"  # a file name that is no folder name
+    odd.write_text("\n".join(lines))
+    assert exoarm.load_model(odd).name == "model"
 
 
 def test_a_file_not_in_utf8_is_one_line(tmp_path):

@@ -39,8 +39,9 @@ def test_a_worker_is_handed_one_job_at_a_time():
 
 def test_a_failing_worker_job_stops_the_others():
     ticks = []
-    # the worker fails on the last job while this process is still on its first
-    jobs = [(time.sleep, (3.0,))] + [(os.getpid, ())] * 8 + [(int, ("x",))]
+    # the worker fails on the last job within a few seconds (a spawn and a raise); this
+    # process would need 16 s for its share, and stops after the job in hand
+    jobs = [(time.sleep, (0.2,))] * 80 + [(int, ("x",))]
     with pytest.raises(ValueError, match="x"):
         draw_all(jobs, lambda: ticks.append(1), workers=2)
-    assert len(ticks) == 1  # only this process's first job finished
+    assert 0 < len(ticks) < 80

@@ -215,12 +215,20 @@ def _model_name(ck: Checker, value: Any) -> str:
     one folder name, not a path."""
     if not isinstance(value, str):
         raise ck.fail("model.name", f"expected a string, got {_written(value)}")
-    bad = [c for c in value if c in "/\\" or ord(c) < 32]
+    bad = [c for c in value if c in "/\\:" or ord(c) < 32]
     if not value.strip() or value.startswith(".") or bad or len(value) > MAX_NAME:
         raise ck.fail("model.name", f"must be a folder name (1 to {MAX_NAME} characters, no "
-                      f"path separator or control character, not starting with '.'), got "
+                      f"'/', '\\', ':' or control character, not starting with '.'), got "
                       f"{value!r}")
     return value
+
+
+def _default_name(origin: str) -> str:
+    """The file's name without ``.toml``, if that is a folder name, else ``"model"``."""
+    stem = Path(origin).stem
+    ok = (stem.strip() and not stem.startswith(".") and len(stem) <= MAX_NAME
+          and not any(c in "/\\:" or ord(c) < 32 for c in stem))
+    return stem if ok else "model"
 
 
 def _text(ck: Checker, value: Any, path: str) -> str:
@@ -379,7 +387,7 @@ def build_model(raw: Mapping[str, Any], *, origin: str = "model") -> Model:
     if solver.rtol >= 1.0:
         raise ck.fail("solver.rtol", f"must be < 1 (a relative error of 100 % or more "
                       f"accepts any step), got {solver.rtol:g}")
-    model = Model(name=_model_name(ck, meta.get("name", Path(origin).stem)),
+    model = Model(name=_model_name(ck, meta.get("name", _default_name(origin))),
                   description=_text(ck, meta.get("description", ""), "model.description"),
                   reference=_text(ck, meta.get("source", ""), "model.source"),
                   plugins=tuple(plugins), arm=arm,

@@ -109,16 +109,16 @@ def draw_all(jobs: Sequence[Job], advance: Callable[[], None] = lambda: None,
             while not done.empty():
                 done.get()
                 advance()
+        while any(t.is_alive() for t in feeders) or not done.empty():
+            try:  # the workers' last jobs, as they finish
+                done.get(timeout=0.1)
+            except queue.Empty:
+                continue
+            advance()
     except BaseException as exc:
         share.fail(exc)
         pool.shutdown(wait=True, cancel_futures=True)
         raise
-    while any(t.is_alive() for t in feeders) or not done.empty():
-        try:  # the workers' last jobs, as they finish
-            done.get(timeout=0.1)
-        except queue.Empty:
-            continue
-        advance()
     pool.shutdown(wait=True)
     if share.error is not None:
         raise share.error
