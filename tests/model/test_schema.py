@@ -105,6 +105,9 @@ def test_a_model_file_without_a_name_is_named_by_its_file(tmp_path):
     path = tmp_path / "my arm.toml"
     path.write_text("\n".join(lines))
     assert exoarm.load_model(path).name == "my arm"  # not the path: runs/<path> was it
+    bom = tmp_path / "notepad.toml"  # as Windows' Notepad saves it
+    bom.write_bytes(b"\xef\xbb\xbf" + "\n".join(lines).encode())
+    assert exoarm.load_model(bom).name == "notepad"
     odd = tmp_path / ".toml"  # a file name that is no folder name
     odd.write_text("\n".join(lines))
     assert exoarm.load_model(odd).name == "model"

@@ -32,7 +32,7 @@ def _read(name_or_path: str | Path) -> tuple[dict[str, Any], str, Path | None]:
     elif text_path.is_file():
         origin = str(text_path)
         try:
-            text = text_path.read_text(encoding="utf-8")
+            text = text_path.read_text(encoding="utf-8-sig")  # a BOM (Notepad) is no error
         except UnicodeDecodeError as exc:
             raise ModelError(f"{origin}: not a text file in UTF-8 (byte {exc.start}: "
                              f"{exc.reason})") from None
