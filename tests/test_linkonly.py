@@ -65,6 +65,8 @@ def _run() -> np.ndarray:
 
 
 def test_kernel_gives_plain_pythons_bits_and_callees_are_link_only():
+    if not _kernel.overloads:  # compile it here: a kernel loaded from an earlier run's
+        _kernel._cache.flush()  # cache compiles no callee (this checkout, warm)
     out = _run()
     assert out.tobytes() == np.array([_reference(x) for x in XS]).tobytes()
     sig = (numba.float64,)
