@@ -23,6 +23,7 @@ from numba.core.caching import NullCache
 from numba.core.compiler_lock import global_compiler_lock
 from numba.core.errors import TypingError
 
+from exoarm._blas import defer_blas_check
 from exoarm._jit import CACHE_DIR
 from exoarm._linkonly import linking_only
 from exoarm.errors import ModelError
@@ -163,6 +164,7 @@ def prepare(dispatcher: Any, args: tuple, what: str) -> float:
     t0 = time.perf_counter()
     if sig in dispatcher.overloads:
         return time.perf_counter() - t0
+    defer_blas_check()
     if _on_disk(dispatcher, sig):  # load it now, not in the timed run
         dispatcher.compile(sig)
         return time.perf_counter() - t0
