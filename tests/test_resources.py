@@ -1,4 +1,5 @@
-"""Requests that would not fit in memory are refused before anything is allocated."""
+"""Requests that would not fit in memory are refused before anything is allocated;
+the cores are those this process may use."""
 
 from __future__ import annotations
 
@@ -51,3 +52,17 @@ def test_a_huge_batch_is_refused_before_building_its_rows(paper):
         exoarm.simulate_batch(paper, {"controller.H1": Huge()})
     assert np.isfinite(exoarm.simulate_batch(paper.with_overrides({"scenario.T": 0.1}),
                                              {"controller.H1": [90.0]}).rms_eF).all()
+
+
+def test_cores_are_those_this_process_may_run_on():
+    import os
+    import subprocess
+    import sys
+
+    if not hasattr(os, "sched_setaffinity") or (os.cpu_count() or 1) < 2:
+        pytest.skip("needs an affinity mask and two cores")
+    code = ("import os; os.sched_setaffinity(0, {min(os.sched_getaffinity(0))}); "
+            "from exoarm.resources import cores; print(cores(), os.cpu_count())")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert int(out[0]) == 1 < int(out[1])  # a container's or taskset's one core

@@ -1,4 +1,5 @@
-"""Memory a request would need, checked before anything is allocated.
+"""What a request needs of this machine: memory, checked before anything is allocated,
+and the cores it may run on.
 
 A scenario of ``scenario.T = 1e12`` s sampled every ``solver.dt = 1e-3`` s would need
 petabytes for its output grid; such a request is refused with one line naming the field
@@ -14,6 +15,15 @@ from exoarm.errors import ModelError
 BYTES_PER_ROW = 4096
 """Memory of one run of a batch, bytes: its packed parameters, sums and counters, and the
 Python objects of its overrides and metrics (measured: about 2.5 kB)."""
+
+
+def cores() -> int:
+    """The CPU cores this process may run on: its affinity mask where the system has one
+    (a container's ``--cpuset-cpus``, ``taskset``), else every core."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # not on every platform
+        return os.cpu_count() or 1
 
 
 def available_bytes() -> int:

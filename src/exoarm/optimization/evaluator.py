@@ -25,6 +25,7 @@ import numpy as np
 
 from exoarm.model.params import Model
 from exoarm.optimization.objectives import Objective, Variable
+from exoarm.resources import cores
 
 
 @dataclass(frozen=True)
@@ -126,7 +127,7 @@ class Evaluator:
         self.model = model
         self.variables = tuple(variables)
         self.objective = objective
-        self.workers = max(1, workers or os.cpu_count() or 1)
+        self.workers = max(1, workers or cores())
         self._pool: cf.ProcessPoolExecutor | None = None
 
     def __enter__(self) -> Evaluator:

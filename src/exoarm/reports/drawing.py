@@ -9,13 +9,14 @@ one per further core, at once. The figures are the same files either way.
 from __future__ import annotations
 
 import multiprocessing
-import os
 import queue
 import signal
 import threading
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
+
+from exoarm.resources import cores
 
 Job = tuple[Callable[..., Any], tuple]
 """A drawing job: a module-level function and its arguments; it writes its own files."""
@@ -25,13 +26,6 @@ def _ignore_interrupts() -> None:
     """A worker's initializer: Ctrl-C is this process's to handle (it cancels what is
     left); the workers finish the job in hand and are shut down."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-def _cores() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not on every platform
-        return os.cpu_count() or 1
 
 
 MAX_PROCESSES = 4
@@ -74,7 +68,7 @@ def draw_all(jobs: Sequence[Job], advance: Callable[[], None] = lambda: None,
         a failure; the workers finish the one in hand.
     """
     out: list[Any] = [None] * len(jobs)
-    n = min(workers or min(_cores(), MAX_PROCESSES), len(jobs))
+    n = min(workers or min(cores(), MAX_PROCESSES), len(jobs))
     if n <= 1:
         for i, (func, args) in enumerate(jobs):
             out[i] = func(*args)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import os
 import threading
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -19,7 +18,7 @@ from exoarm.metrics import Metrics, failed_metrics, metrics_from_sums
 from exoarm.model.params import Model
 from exoarm.physics.dispatch import Choice
 from exoarm.physics.pack import pack, pack_batch
-from exoarm.resources import require, require_rows
+from exoarm.resources import cores, require, require_rows
 from exoarm.simulation import driver
 from exoarm.simulation.choice import inertia_angles, loop_choice, loop_choice_names
 from exoarm.simulation.compiled import prepare_any, ready
@@ -271,7 +270,7 @@ def simulate_batch(model: Model,
     cnt = np.zeros((B, L.CNT_SIZE), dtype=np.int64)
     info = np.zeros((B, 2))
     status = np.full(B, -1, dtype=np.int64)
-    threads = max(1, min(workers or os.cpu_count() or 1, numba.config.NUMBA_NUM_THREADS))
+    threads = max(1, min(workers or cores(), numba.config.NUMBA_NUM_THREADS))
     groups = _groups(model, rows, P)
     Q = inertia_angles(n)
     wall = 0.0
