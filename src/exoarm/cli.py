@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from exoarm.errors import ExoarmError
+from exoarm.errors import ExoarmError, ModelError, OutputError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -28,7 +28,6 @@ def _out(args: argparse.Namespace, default: Path) -> Path:
     ``--store`` must lie outside it (the run folder is replaced whole)."""
     import os
 
-    from exoarm.errors import OutputError
     from exoarm.runfolder import check_target
 
     out = check_target(args.out if args.out is not None else default)
@@ -42,8 +41,6 @@ def _out(args: argparse.Namespace, default: Path) -> Path:
 
 def _check_common(args: argparse.Namespace) -> None:
     """Seeds and worker counts, before anything runs."""
-    from exoarm.errors import ModelError
-
     for name in ("seed", "sample_seed"):
         value = getattr(args, name, None)
         if value is not None and not 0 <= value < 2**31:
@@ -91,7 +88,6 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 def cmd_optimize(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from exoarm.errors import ModelError
     from exoarm.model.load import load_model
     from exoarm.optimization.evaluator import Evaluator
     from exoarm.optimization.objectives import parse_objective, parse_variables
@@ -251,8 +247,6 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     from exoarm.reports.robustness import robustness, table, violin_figure
 
     model = load_model(args.model, _overrides(args.set))
-    from exoarm.errors import ModelError
-
     names = ([c.strip() for c in args.controllers.split(",") if c.strip()]
              if args.controllers is not None else None)
     if names == []:
@@ -277,7 +271,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from exoarm.progress import Progress
     from exoarm.reports.reproduce import reproduce
 
-    out = _out(args, Path("runs/reproduce"))
+    out = args.out if args.out is not None else "runs/reproduce"  # reproduce checks it
     if args.quiet:
         from exoarm.simulation import compiled
 

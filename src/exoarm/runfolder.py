@@ -64,11 +64,8 @@ def check_target(target: str | Path, option: str = "--out") -> Path:
     is written, whatever folders are made on the way.
     """
     text = str(target)
-    if text.strip() == "":
-        raise OutputError(f"{option} {text!r}: names no folder of its own; give the "
-                          "folder to write the run into")
     target = Path(os.path.normpath(text))
-    if target.name in ("", ".", ".."):
+    if not text.strip() or target.name in ("", ".", ".."):
         raise OutputError(f"{option} {text!r}: names no folder of its own; give the "
                           "folder to write the run into")
     try:

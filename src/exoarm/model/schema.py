@@ -210,13 +210,19 @@ def _component(ck: Checker, kind: str, raw: Mapping[str, Any], n: int) -> Compon
 MAX_NAME = 100
 
 
+def _is_folder_name(text: str) -> bool:
+    """Whether ``text`` names one folder: not empty, at most :data:`MAX_NAME`
+    characters, no path separator, drive colon or control character, no leading dot."""
+    return (bool(text.strip()) and not text.startswith(".") and len(text) <= MAX_NAME
+            and not any(c in "/\\:" or ord(c) < 32 for c in text))
+
+
 def _model_name(ck: Checker, value: Any) -> str:
     """The model's name: it names the default run folder (``runs/NAME``), so it must be
     one folder name, not a path."""
     if not isinstance(value, str):
         raise ck.fail("model.name", f"expected a string, got {_written(value)}")
-    bad = [c for c in value if c in "/\\:" or ord(c) < 32]
-    if not value.strip() or value.startswith(".") or bad or len(value) > MAX_NAME:
+    if not _is_folder_name(value):
         raise ck.fail("model.name", f"must be a folder name (1 to {MAX_NAME} characters, no "
                       f"'/', '\\', ':' or control character, not starting with '.'), got "
                       f"{value!r}")
@@ -226,9 +232,7 @@ def _model_name(ck: Checker, value: Any) -> str:
 def _default_name(origin: str) -> str:
     """The file's name without ``.toml``, if that is a folder name, else ``"model"``."""
     stem = Path(origin).stem
-    ok = (stem.strip() and not stem.startswith(".") and len(stem) <= MAX_NAME
-          and not any(c in "/\\:" or ord(c) < 32 for c in stem))
-    return stem if ok else "model"
+    return stem if _is_folder_name(stem) else "model"
 
 
 def _text(ck: Checker, value: Any, path: str) -> str:
