@@ -22,6 +22,10 @@ UV := $(BIN)/uv pip install --quiet --native-tls --python $(BIN)/python
 INSTALL = { $(UV) $(1) 2> $(VENV)/uv.log || { echo "uv could not install ($(VENV)/uv.log); pip does"; $(PIP) $(1); }; }
 BYTECOMPILE := $(BIN)/python -m compileall -q -j 0 -x '/tests?/' $(VENV)/lib > /dev/null \
 	|| echo "compileall: some files were not byte-compiled (they import from source)"
+# exoarm's own sources too (installed editable, so no installer compiles them), before
+# every job: a process started where bytecode is not written (PYTHONDONTWRITEBYTECODE)
+# would compile them again at each start, about 0.1 s. Only changed files are rewritten.
+SRC_BYTECOMPILE := $(BIN)/python -m compileall -q src > /dev/null || true
 
 $(STAMP): requirements.lock pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -37,18 +41,21 @@ $(DEV): $(STAMP) requirements-dev.lock
 	touch $(DEV)
 
 reproduce: $(STAMP)
+	@$(SRC_BYTECOMPILE)
 	$(BIN)/exoarm reproduce --out runs/reproduce
 
 test: $(DEV)
 	$(BIN)/ruff check src tests benchmarks examples
 	$(BIN)/lint-imports
 	$(BIN)/mkdocs build --strict --quiet
+	@$(SRC_BYTECOMPILE)
 	$(BIN)/python -m pytest -q -n auto --dist loadfile
 
 docs: $(DEV)
 	$(BIN)/mkdocs build --strict
 
 bench: $(DEV)
+	@$(SRC_BYTECOMPILE)
 	$(BIN)/python benchmarks/run.py
 
 clean:

@@ -28,6 +28,7 @@ from exoarm._simd import ld, ldi
 from exoarm.layout import (
     BLOCK,
     BLOCK_SIZE,
+    DISCRETE,
     LAW_DRIVE,
     LAW_READS,
     LIBRARY_CODE,
@@ -167,9 +168,10 @@ def _caller(k: Kernel, args: tuple[str, ...], first: tuple[str, ...] = ()) -> An
     return k.callers[key]
 
 
-# The built-in controllers (and scenarios) share one compiled loop, as MuJoCo's
+# The built-in controllers (and scenarios) share one compiled lane loop, as MuJoCo's
 # actuators share one step: the Choice names LIBRARY, the packed vector the type's code
-# (layout.LIBRARY_CODE), and the port switches on it. A user's type is compiled into a
+# (layout.LIBRARY_CODE), and the port switches on it. A one-run kernel names the type
+# itself (simulation.choice.single_run_choice), and a user's type is compiled into a
 # loop of its own.
 LIBRARY = "library"
 
@@ -262,7 +264,26 @@ def _ov_uses(sys, p, name):
     bit = {"u_E": READS_U_E, "u_F": READS_U_F}[name.literal_value]
     if sys.name_of("controller") == LIBRARY:
         return lambda sys, p, name: (ldi(p, LAW_READS) & bit) != 0
-    return lambda sys, p, name: True
+    k = kernel("controller", sys.name_of("controller"))
+    read = bool(k.tag) or reads(k.fn, name.literal_value)
+    return lambda sys, p, name: read
+
+
+def sampled_loop(sys, p):
+    """Whether the controller acts at the ticks of a sampled control loop
+    (``[control_loop] rate_hz``): fixed where the Choice's ``loop`` part says
+    ``continuous`` or ``sampled`` (a one-run kernel), else read from p's ``DISCRETE``."""
+
+
+@overload(sampled_loop, jit_options=INLINE)
+def _ov_sampled_loop(sys, p):
+    if not isinstance(sys, ChoiceType):
+        return None
+    loop = sys.name_of("loop")
+    if loop == "any":
+        return lambda sys, p: ldi(p, DISCRETE) != 0
+    fixed = loop == "sampled"
+    return lambda sys, p: fixed
 
 
 def inverse_drive(sys, p):

@@ -31,7 +31,6 @@ from exoarm.layout import (
     D_FREQ,
     D_OFFSET,
     D_PHASE,
-    DISCRETE,
     FORCES,
     FRICTION,
     FULL,
@@ -67,6 +66,7 @@ from exoarm.physics.dispatch import (
     desired_force,
     intent,
     inverse_drive,
+    sampled_loop,
     sensor_force,
     uses,
     wearer_force,
@@ -172,7 +172,7 @@ def outputs(sys, t: float, y: np.ndarray, p: np.ndarray, w: np.ndarray, dy: np.n
     has_L = has_inductance(sys, p)
     held = n_state(sys, p) > (3 if has_L else 2) * n
     z0 = n_state(sys, p) - n  # the law's states come last
-    sampled = ldi(p, DISCRETE) != 0 and level != SENSED
+    sampled = sampled_loop(sys, p) and level != SENSED
     for j in range(n):
         o = W_JNT + JNT_OUT * j
         th, omega = ld(y, j), ld(y, n + j)

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from exoarm import layout as L
 from exoarm.model.params import Model
-from exoarm.physics.dispatch import Choice, choice, library_name
+from exoarm.physics.dispatch import LIBRARY, Choice, choice, library, library_name
 from exoarm.physics.pack import pack
 from exoarm.physics.structure import Structure
 
@@ -28,7 +29,32 @@ def loop_choice(model: Model, p: np.ndarray | None = None) -> Choice:
     (``p``: its packed vector, if at hand)."""
     p = pack(model) if p is None else p
     return choice({"system": "closed-loop", "structure": Structure.of(p).key(),
-                   **dict(loop_choice_names(model))})
+                   "loop": "any", **dict(loop_choice_names(model))})
+
+
+def single_run_choice(sys: Choice, P: np.ndarray) -> Choice:
+    """The Choice of the one-run kernels for the rows of P, whose loop choice is sys.
+
+    A batch's lane kernel serves every built-in controller and scenario (the packed
+    vector's code selects one) and both kinds of control loop (its ``DISCRETE`` slot).
+    A one-run kernel is compiled for what its rows use only: the controller and
+    scenario named by their codes, and ``loop`` ``continuous`` or ``sampled``, so that a
+    continuous run compiles no tick of a sampled loop (a quarter of a first
+    compilation). The rows must agree on the structure columns (``layout.STRUCTURE``),
+    as the batches' groups do.
+    """
+    parts = dict((k, n) for k, n, _ in sys.parts)
+    if parts.get("system") != "closed-loop":
+        return sys
+    codes = P[:, L.STRUCTURE]
+    if not (codes == codes[0]).all():
+        raise ValueError("single_run_choice: the rows differ in their structure columns")
+    p = P[0]
+    for kind, slot in L.LIBRARY_CODE.items():
+        if parts[kind] == LIBRARY:
+            parts[kind] = library(kind)[int(p[slot])]
+    parts["loop"] = "sampled" if p[L.DISCRETE] != 0.0 else "continuous"
+    return choice(parts, {k: t for k, _, t in sys.parts if t})
 
 
 def inertia_angles(n: int) -> np.ndarray:

@@ -31,7 +31,7 @@ from exoarm.progress import discount
 
 # Seconds each kind of compilation took on the 2-core machine the project is developed
 # on, with _probe() taking _PROBE_THERE seconds on it at the time (2026-12-16).
-_DEFAULT_SECONDS = {"single run": 53.0, "batch": 50.0,
+_DEFAULT_SECONDS = {"single run": 45.0, "batch": 50.0,
                     "one-instant": 40.0, "output signals": 6.5, "ode": 12.0}
 _PROBE_THERE = 0.0158  # 15 to 17 ms that day
 _TIMES = CACHE_DIR / "compile_seconds.json"

@@ -33,7 +33,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 from numba.extending import overload
 
-from exoarm._jit import jit, jit_alloc, jit_call
+from exoarm._jit import INLINE, jit, jit_alloc, jit_call
 from exoarm._llvm import take_next
 from exoarm._simd import WIDTH, lanes, lget, lset, slots
 from exoarm.layout import (
@@ -72,7 +72,7 @@ from exoarm.physics.structure import n_state
 from exoarm.simulation import step_control as SC
 from exoarm.simulation.rk import NV, V_ERR, V_H, V_OK, V_STAGE2, V_T0, V_TNEW, attempt
 from exoarm.simulation.sampling import NG, emit, emit_start, grid_size, grid_time
-from exoarm.simulation.systems import control_tick, rhs, start_check
+from exoarm.simulation.systems import control_tick, never_ticks, rhs, start_check
 from exoarm.simulation.tableau import method_constants
 
 # per-lane numbers (columns of the ``LS`` array)
@@ -95,10 +95,23 @@ def _tick_time(p: np.ndarray, k: float) -> float:
     return p[T_START] + k / p[RATE]
 
 
+def _tick(sys, p, l, t, stage2, PL, LS, Y, w1, y1, k1, DS):
+    """Lane l's tick at time t (s) (:func:`_take_tick`); nothing in a kernel for
+    continuous runs only, which never has one due."""
+
+
+@overload(_tick, jit_options=INLINE)
+def _ov_tick(sys, p, l, t, stage2, PL, LS, Y, w1, y1, k1, DS):
+    if never_ticks(sys):
+        return lambda sys, p, l, t, stage2, PL, LS, Y, w1, y1, k1, DS: None
+    return lambda sys, p, l, t, stage2, PL, LS, Y, w1, y1, k1, DS: _take_tick(
+        sys, p, l, t, stage2, PL, LS, Y, w1, y1, k1, DS)
+
+
 @jit_call
-def _tick(sys, p: np.ndarray, l: int, t: float, stage2: bool, PL: np.ndarray,
-          LS: np.ndarray, Y: np.ndarray, w1: np.ndarray, y1: np.ndarray, k1: np.ndarray,
-          DS: np.ndarray) -> None:
+def _take_tick(sys, p: np.ndarray, l: int, t: float, stage2: bool, PL: np.ndarray,
+               LS: np.ndarray, Y: np.ndarray, w1: np.ndarray, y1: np.ndarray,
+               k1: np.ndarray, DS: np.ndarray) -> None:
     """Lane l's tick at time t (s): the computer's command into the delay line, and the
     command of ``delay`` ticks ago into the row's and the lane's HOLD slots (zeros
     before the first one arrives). The law's state integrates its rate undelayed."""

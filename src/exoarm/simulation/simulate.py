@@ -20,7 +20,12 @@ from exoarm.physics.dispatch import Choice
 from exoarm.physics.pack import pack, pack_batch
 from exoarm.resources import cores, require, require_rows
 from exoarm.simulation import driver
-from exoarm.simulation.choice import inertia_angles, loop_choice, loop_choice_names
+from exoarm.simulation.choice import (
+    inertia_angles,
+    loop_choice,
+    loop_choice_names,
+    single_run_choice,
+)
 from exoarm.simulation.compiled import prepare_any, ready
 from exoarm.simulation.result import BatchResult, SimulationResult, SolverStats
 
@@ -349,8 +354,11 @@ def prepare_batches(model: Model) -> None:
 def _modes(sys: Choice, rest: tuple, lanes: bool) -> list[tuple[tuple, str]]:
     """The kernels ``prepare_any`` tries for :func:`driver.run_rows` with ``rest``
     (:func:`driver.row_args`): 4 runs in lanes first if ``lanes``, then one run, then
-    one run at one instant at a time."""
-    one = [((sys, 0.0, VECTOR, *rest), "single run"), ((sys, 0.0, 0.0, *rest), "one-instant")]
+    one run at one instant at a time. The one-run kernels compile only the rows'
+    controller, scenario and kind of loop (:func:`single_run_choice`)."""
+    one_sys = single_run_choice(sys, rest[0])
+    one = [((one_sys, 0.0, VECTOR, *rest), "single run"),
+           ((one_sys, 0.0, 0.0, *rest), "one-instant")]
     return [((sys, VECTOR, VECTOR, *rest), "batch"), *one] if lanes else one
 
 
@@ -358,7 +366,8 @@ def _lanes_at_hand(sys: Choice, rest: tuple) -> bool:
     """Whether the lane kernel is compiled (here or on disk) and the single run's is not:
     a run alone then takes it, the same numbers without a compilation."""
     return (ready(driver.run_rows, (sys, VECTOR, VECTOR, *rest))
-            and not ready(driver.run_rows, (sys, 0.0, VECTOR, *rest)))
+            and not ready(driver.run_rows, (single_run_choice(sys, rest[0]), 0.0, VECTOR,
+                                            *rest)))
 
 
 def _changes_choice(row: Mapping[str, Any]) -> bool:

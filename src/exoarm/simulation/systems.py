@@ -198,12 +198,26 @@ def control_tick(sys, t, k, y, p, w, dy, ym, prev, cmd, stage2):
     (:func:`exoarm.physics.sampled.tick`); nothing for a plain ODE."""
 
 
+def never_ticks(sys: Any) -> bool:
+    """Whether a kernel of Numba type ``sys`` is one for continuous runs only (a one-run
+    kernel's Choice, :func:`exoarm.simulation.choice.single_run_choice`): it compiles no
+    tick."""
+    return (isinstance(sys, ChoiceType) and sys.name_of("system") == "closed-loop"
+            and sys.name_of("loop") == "continuous")
+
+
+def _no_tick(sys, t, k, y, p, w, dy, ym, prev, cmd, stage2):
+    return None
+
+
 @overload(control_tick, jit_options=INLINE)
 def _ov_control_tick(sys, t, k, y, p, w, dy, ym, prev, cmd, stage2):
+    if never_ticks(sys):
+        return _no_tick
     return _by_system(
         sys, lambda sys, t, k, y, p, w, dy, ym, prev, cmd, stage2: tick(
             sys, t, k, y, p, w, dy, ym, prev, cmd, stage2),
-        lambda fn: lambda sys, t, k, y, p, w, dy, ym, prev, cmd, stage2: None)
+        lambda fn: _no_tick)
 
 
 def start_check(sys, p, w, y, dy, Q):

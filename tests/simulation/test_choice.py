@@ -1,0 +1,66 @@
+"""Which loop a run compiles: a batch's lane kernel serves every built-in controller and
+scenario and both kinds of control loop; a one-run kernel only its rows' own."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from exoarm import layout as L
+from exoarm.physics.dispatch import LIBRARY, ChoiceType, choice
+from exoarm.physics.pack import pack_batch
+from exoarm.reports.compare import LIBRARY as CONTROLLERS
+from exoarm.simulation import systems
+from exoarm.simulation.choice import loop_choice, single_run_choice
+
+SCENARIOS = {"step": {}, "minimum-jerk": {"scenario.target": [0.1] * 4},
+             "sinusoid": {"scenario.center": [0.0] * 4, "scenario.amplitude": [0.1] * 4}}
+
+
+def _parts(sys):
+    return {k: n for k, n, _ in sys.parts}
+
+
+@pytest.mark.parametrize("law", CONTROLLERS)
+def test_a_one_run_kernel_names_its_controller(paper, law):
+    m = paper.with_overrides({"controller.type": law})
+    P = pack_batch(m, [{}, {}])
+    lanes = loop_choice(m, P[0])
+    one = single_run_choice(lanes, P)
+    assert _parts(lanes)["controller"] == LIBRARY and _parts(lanes)["loop"] == "any"
+    assert _parts(one)["controller"] == law and _parts(one)["loop"] == "continuous"
+    assert {k: v for k, v in _parts(one).items() if k not in ("controller", "scenario",
+                                                             "loop")} \
+        == {k: v for k, v in _parts(lanes).items() if k not in ("controller", "scenario",
+                                                               "loop")}
+
+
+@pytest.mark.parametrize("scenario", sorted(SCENARIOS))
+def test_a_one_run_kernel_names_its_scenario(paper, scenario):
+    m = paper.with_overrides({"scenario.type": scenario, **SCENARIOS[scenario]})
+    P = pack_batch(m, [{}])
+    assert _parts(single_run_choice(loop_choice(m, P[0]), P))["scenario"] == scenario
+
+
+def test_a_sampled_loop_compiles_its_ticks(paper):
+    m = paper.with_overrides({"control_loop.rate_hz": 1000.0})
+    P = pack_batch(m, [{}])
+    one = single_run_choice(loop_choice(m, P[0]), P)
+    assert _parts(one)["loop"] == "sampled"
+    tick = systems._ov_control_tick(ChoiceType(one.parts), *([None] * 10))
+    assert tick is not systems._no_tick
+    continuous = single_run_choice(loop_choice(paper, P[0]), pack_batch(paper, [{}]))
+    assert systems._ov_control_tick(ChoiceType(continuous.parts), *([None] * 10)) \
+        is systems._no_tick
+
+
+def test_rows_of_another_structure_are_refused(paper):
+    P = pack_batch(paper, [{}, {"controller.type": "pd-gravity"}])
+    assert P[0, L.LAW] != P[1, L.LAW]
+    with pytest.raises(ValueError, match="structure"):
+        single_run_choice(loop_choice(paper, P[0]), P)
+
+
+def test_a_plain_ode_keeps_its_choice():
+    sys = choice({"system": "ode", "ode": "x", "method": "dopri5"})
+    assert single_run_choice(sys, np.zeros((1, L.SIZE))) is sys
