@@ -24,7 +24,7 @@ from numba.core.compiler_lock import global_compiler_lock
 from numba.core.errors import TypingError
 
 from exoarm._blas import defer_blas_check
-from exoarm._flags import fast_flags
+from exoarm._compile_speed import install as faster_typing
 from exoarm._jit import CACHE_DIR
 from exoarm._linkonly import linking_only
 from exoarm.errors import ModelError
@@ -169,7 +169,7 @@ def prepare(dispatcher: Any, args: tuple, what: str) -> float:
     if _on_disk(dispatcher, sig):  # load it now, not in the timed run
         dispatcher.compile(sig)
         return time.perf_counter() - t0
-    fast_flags()
+    faster_typing()
     probe = _probe()
     kind = what + (_LATER if _compiled[0] else "")
     t0 = time.perf_counter()  # the compilation's seconds, not the probe's
