@@ -10,7 +10,7 @@ from exoarm import layout as L
 from exoarm.physics.dispatch import LIBRARY, ChoiceType, choice
 from exoarm.physics.pack import pack_batch
 from exoarm.reports.compare import LIBRARY as CONTROLLERS
-from exoarm.simulation import systems
+from exoarm.simulation import driver, systems
 from exoarm.simulation.choice import loop_choice, single_run_choice
 
 SCENARIOS = {"step": {}, "minimum-jerk": {"scenario.target": [0.1] * 4},
@@ -47,11 +47,13 @@ def test_a_sampled_loop_compiles_its_ticks(paper):
     P = pack_batch(m, [{}])
     one = single_run_choice(loop_choice(m, P[0]), P)
     assert _parts(one)["loop"] == "sampled"
-    tick = systems._ov_control_tick(ChoiceType(one.parts), *([None] * 10))
-    assert tick is not systems._no_tick
     continuous = single_run_choice(loop_choice(paper, P[0]), pack_batch(paper, [{}]))
-    assert systems._ov_control_tick(ChoiceType(continuous.parts), *([None] * 10)) \
-        is systems._no_tick
+    for sys, ticks in ((one, True), (continuous, False)):
+        typ = ChoiceType(sys.parts)
+        assert systems.never_ticks(typ) is not ticks
+        assert (systems._ov_control_tick(typ, *([None] * 10)) is systems._no_tick) is not ticks
+        impl = driver._ov_tick(typ, *([None] * 11))  # the driver's tick: its callee or none
+        assert ("_take_tick" in impl.__code__.co_names) is ticks
 
 
 def test_rows_of_another_structure_are_refused(paper):
