@@ -65,6 +65,18 @@ def _first_call(cache: str) -> tuple[float, float, str]:
     return single, batch, out.stderr
 
 
+def _cli_first_call(cache: str) -> float:
+    """Seconds of ``exoarm simulate`` (the command, figures included) in a fresh process
+    with the kernel cache at ``cache``."""
+    env = {**os.environ, "EXOARM_CACHE_DIR": cache, "EXOARM_PROGRESS": "0"}
+    exe = Path(sys.executable).with_name("exoarm")
+    with tempfile.TemporaryDirectory() as out:
+        t0 = time.perf_counter()
+        subprocess.run([str(exe), "simulate", "--out", str(Path(out) / "run")], env=env,
+                       check=True, capture_output=True, text=True)
+        return time.perf_counter() - t0
+
+
 def _median(f, repeat: int) -> tuple[float, float]:
     times = []
     for _ in range(repeat):
@@ -131,6 +143,8 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as cache:
         cold, cold_batch, notice = _first_call(cache)
         warm, warm_batch, _ = _first_call(cache)
+    with tempfile.TemporaryDirectory() as cache:
+        cli_cold, cli_warm = _cli_first_call(cache), _cli_first_call(cache)
 
     import exoarm
     import paper_numpy
@@ -215,6 +229,8 @@ def main() -> None:
           f"; then the lane-batch kernels: {cold_batch:.2f} s")
     print(f"cached start: one simulate, fresh process:           {warm:6.2f} s  [target <= 1]"
           f"; a lane batch after it: {warm_batch:.2f} s")
+    print(f"the command line, exoarm simulate with its figures, fresh process: empty cache "
+          f"{cli_cold:.2f} s, cached {cli_warm:.2f} s")
     print("  notice printed on the cold start: "
           + (notice.strip().splitlines()[0] if notice.strip() else "(none)"))
     print(f"(a) exoarm single run:         median {1e3 * a_med:8.2f} ms  (min {1e3 * a_min:.2f}),"

@@ -66,3 +66,29 @@ def test_rows_of_another_structure_are_refused(paper):
 def test_a_plain_ode_keeps_its_choice():
     sys = choice({"system": "ode", "ode": "x", "method": "dopri5"})
     assert single_run_choice(sys, np.zeros((1, L.SIZE))) is sys
+
+
+def test_signals_after_a_single_run_use_its_components_with_the_same_numbers(paper,
+                                                                               monkeypatch):
+    import exoarm
+    from exoarm.simulation import compiled
+    from exoarm.simulation import result as R
+
+    m = paper.with_overrides({"scenario.T": 0.3})
+    run = exoarm.simulate(m)  # a one-run kernel of hybrid, step, continuous in this process
+    p = pack_batch(m, [{}])[0]
+    lanes = loop_choice(m, p)
+    monkeypatch.setattr(compiled, "ready", lambda d, args: False)  # the batches' not built
+    assert R._signals_choice(m, p, ()) == single_run_choice(lanes, p[None, :])
+    monkeypatch.setattr(compiled, "ready", lambda d, args: True)
+    assert R._signals_choice(m, p, ()) == lanes
+    monkeypatch.undo()
+    got = {}
+    for sys in (lanes, single_run_choice(lanes, p[None, :])):
+        monkeypatch.setattr(R, "_signals_choice", lambda model, p, rest, sys=sys: sys)
+        got[sys] = R._grid_signals(run)
+    a, b = got.values()
+    assert set(a) == set(b) and len(a) == 11
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k])
+    assert np.all(np.isfinite(a["F_H"])) and np.ptp(a["F_H"]) > 0.0

@@ -195,11 +195,31 @@ class SimulationResult:
         return plot_result(self, kind, ax=ax)
 
 
+def _signals_choice(model: Any, p: np.ndarray, rest: tuple) -> Any:
+    """The Choice of the output signals kernel for a run of ``model`` (packed ``p``;
+    ``rest``: the kernel's arguments after it): the batches' one, which serves every
+    built-in law, unless it is not compiled while this process holds a one-run kernel
+    of the run's own components (an ``exoarm.simulate`` just before): then that choice,
+    whose functions are typed already. The numbers are the same either way."""
+    import numba
+
+    from exoarm.simulation import driver
+    from exoarm.simulation.choice import loop_choice, single_run_choice
+    from exoarm.simulation.compiled import ready
+    from exoarm.simulation.signals import signals
+
+    sys = loop_choice(model, p)
+    if ready(signals, (sys, *rest)):
+        return sys
+    one = single_run_choice(sys, p[None, :])
+    typ = numba.typeof(one)
+    return one if any(sig[0] == typ for sig in driver.run_rows.overloads) else sys
+
+
 def _grid_signals(result: SimulationResult) -> dict[str, np.ndarray]:
     from exoarm._simd import VECTOR
     from exoarm.physics.pack import pack
     from exoarm.resources import require
-    from exoarm.simulation.choice import loop_choice
     from exoarm.simulation.compiled import prepare_any
     from exoarm.simulation.signals import (
         CUFF_SIGNALS,
@@ -222,8 +242,9 @@ def _grid_signals(result: SimulationResult) -> dict[str, np.ndarray]:
              else np.ascontiguousarray(result.held[rows]))
         rest = (p, np.ascontiguousarray(result.t[rows]),
                 np.ascontiguousarray(result.states[rows]), H, O_ok)
-        sys = loop_choice(result.model, p)
         # a sampled loop's command changes from sample to sample: one instant at a time
+        zs = 0.0 if result.held is not None else VECTOR
+        sys = _signals_choice(result.model, p, (zs, *rest))
         candidates = [((sys, 0.0, *rest), "one-instant")]
         if result.held is None:
             candidates.insert(0, ((sys, VECTOR, *rest), "output signals"))
