@@ -10,7 +10,7 @@ import operator
 
 import numba
 import numpy as np
-from numba.core import types
+from numba.core import targetconfig, types
 from numba.core.compiler import Flags
 from numba.core.typing import npydecl
 
@@ -36,17 +36,30 @@ def _instances() -> list[Flags]:
     return out
 
 
+def _reference(a) -> dict:
+    """Numba's values(), by its own option properties (not through values())."""
+    return {k: getattr(a, k) for k in a.options}
+
+
+class _MoreFlags(Flags):
+    extra_option = targetconfig.Option(type=bool, default=False, doc="a subclass's own")
+
+
 def test_values_hash_and_equality_are_numbas():
     _flags.fast_flags()
-    orig = _flags.ORIGINAL
     flags = _instances()
+    more = _MoreFlags()
+    more.extra_option = True
+    more.nrt = not Flags.options["nrt"].default
+    flags += [more, Flags(more)]  # a subclass, and a config copied from one
     for a in flags:
-        assert _flags._values(a) == orig["values"](a)
-        assert list(_flags._values(a)) == list(orig["values"](a))
-        assert hash(a) == orig["__hash__"](a)
+        assert _flags._values(a) == _reference(a)
+        assert list(_flags._values(a)) == list(_reference(a))
+        assert hash(a) == hash(tuple(sorted(_reference(a))))
     for a, b in itertools.product(flags, repeat=2):
-        assert (a == b) == orig["__eq__"](a, b)
+        assert (a == b) == (_reference(a) == _reference(b))
     assert flags[0] == flags[2] and flags[1] != flags[0] and flags[3] != flags[4]
+    assert "extra_option" not in _flags._values(flags[-1]) and flags[-1] != flags[0]
     assert (flags[0] == "nrt") is False  # not a config: NotImplemented, then identity
 
 

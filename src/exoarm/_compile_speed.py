@@ -39,7 +39,11 @@ def _defaults(cls: type) -> dict[str, Any]:
 
 def _values(self: Any) -> dict[str, Any]:
     """``{option: value}``, the value set on this instance or the option's default."""
-    return {**_defaults(type(self)), **self._values}
+    defaults, held = _defaults(type(self)), self._values
+    if held.keys() <= defaults.keys():
+        return {**defaults, **held}
+    # copied from a config of another class: only this class's options, as Numba's
+    return {k: held.get(k, d) for k, d in defaults.items()}
 
 
 def _hash(self: Any) -> int:

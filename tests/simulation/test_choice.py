@@ -92,3 +92,44 @@ def test_signals_after_a_single_run_use_its_components_with_the_same_numbers(pap
     for k in a:
         np.testing.assert_array_equal(a[k], b[k])
     assert np.all(np.isfinite(a["F_H"])) and np.ptp(a["F_H"]) > 0.0
+
+
+def test_a_downward_reach_gives_the_same_signals_to_the_sign_of_zero(paper, monkeypatch):
+    # minimum-jerk before and after its reach: omega_ds = d * 0.0 with d < 0 is -0.0
+    # unless written as the lanes write it; each kernel's signals must match byte for byte
+    import exoarm
+    from exoarm.simulation import result as R
+
+    m = paper.with_overrides({"scenario.type": "minimum-jerk", "scenario.T": 0.4,
+                              "scenario.target": [-0.3, 0.0, -0.2, 0.1],
+                              "scenario.start": 0.1, "scenario.duration": 0.2})
+    run = exoarm.simulate(m)
+    p = pack_batch(m, [{}])[0]
+    lanes = loop_choice(m, p)
+    got = []
+    for sys in (lanes, single_run_choice(lanes, p[None, :])):
+        monkeypatch.setattr(R, "_signals_choice", lambda model, p, rest, sys=sys: sys)
+        got.append(R._grid_signals(run))
+    assert np.signbit(got[0]["omega_ds"]).any()  # the case is there: negative zeros
+    for k in got[0]:
+        assert got[0][k].tobytes() == got[1][k].tobytes(), k
+
+
+def test_runs_of_several_laws_in_one_call_share_one_one_run_kernel(paper, monkeypatch):
+    import exoarm
+    from exoarm._simd import VECTOR
+    from exoarm.simulation import simulate as S
+
+    base = paper.with_overrides({"scenario.T": 0.05})
+    models = [base, base.with_overrides({"controller.type": "pd-gravity"})]
+    monkeypatch.setattr(S, "_lanes_at_hand", lambda *a: False)  # one run each, not lanes
+    chosen = []
+    real = S.prepare_any
+    monkeypatch.setattr(S, "prepare_any", lambda d, c: chosen.append(real(d, c)) or chosen[-1])
+    runs = exoarm.simulate_many(models)
+    assert [args[1] is VECTOR for args in chosen] == [False, False]
+    assert chosen[0][0] == chosen[1][0] == loop_choice(base)  # the lanes' general choice
+    monkeypatch.undo()
+    for m, r in zip(models, runs, strict=True):
+        alone = exoarm.simulate(m)
+        assert r.metrics == alone.metrics and r.stats.nfev == alone.stats.nfev

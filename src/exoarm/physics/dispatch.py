@@ -204,34 +204,44 @@ def law_codes(name: str) -> tuple[int, int, int]:
     return code, int(k.spec.drive == "inverse-static"), bits
 
 
-def _library_caller(kind: str) -> Any:
+def _library_caller(kind: str, only: str | None = None) -> Any:
     """``call(p, j, c, s)`` switching on the code of the built-in type of ``kind``: a
-    controller's ``(u_C, rate)``, a scenario's ``(theta_ds, omega_ds)``."""
-    if kind not in _LIBRARY:
-        lines = ["def call(p, j, c, s):", f"    code = ldi(p, {LIBRARY_CODE[kind]})"]
+    controller's ``(u_C, rate)``, a scenario's ``(theta_ds, omega_ds)``. With ``only``,
+    the branch of that one type without the switch (a one-run kernel's), the same
+    expressions to the bit (a signed zero included)."""
+    if (kind, only) not in _LIBRARY:
+        lines = ["def call(p, j, c, s):"]
+        if only is None:
+            lines.append(f"    code = ldi(p, {LIBRARY_CODE[kind]})")
         namespace: dict[str, Any] = {"ld": ld, "ldi": ldi}
         for code, name in enumerate(library(kind)):
+            if only is not None and name != only:
+                continue
             k = kernel(kind, name)
             base = BLOCK[kind]
             values = [f"ld(p, {base + off}" + {"scalar": ")", "joint": " + j)"}[per]
                       for _, off, per in block_layout(k.spec)]
             namespace[f"fn{code}"] = k.fn
             call = f"fn{code}({', '.join(['s', *values])})"
-            lines.append(f"    if code == {code}:")
+            pad = "    "
+            if only is None:
+                lines.append(f"    if code == {code}:")
+                pad = "        "
             if kind == "scenario":  # as vectors where the time is one (4 instants)
-                lines += [f"        a, b = {call}", "        return a + s.t * 0.0, b + s.t * 0.0"]
+                lines += [f"{pad}a, b = {call}", f"{pad}return a + s.t * 0.0, b + s.t * 0.0"]
             elif k.spec.states:
-                lines.append(f"        return {call}")
+                lines.append(f"{pad}return {call}")
             else:
-                lines.append(f"        return {call}, s.theta * 0.0")
-        lines.append("    return s.theta * 0.0, s.theta * 0.0" if kind == "controller" else
-                     "    return s.theta0 + s.t * 0.0, s.omega0 + s.t * 0.0")
+                lines.append(f"{pad}return {call}, s.theta * 0.0")
+        if only is None:
+            lines.append("    return s.theta * 0.0, s.theta * 0.0" if kind == "controller"
+                         else "    return s.theta0 + s.t * 0.0, s.omega0 + s.t * 0.0")
         exec("\n".join(lines) + "\n", namespace)  # noqa: S102 (from the declarations)
-        _LIBRARY[kind] = jit_user(namespace["call"])
-    return _LIBRARY[kind]
+        _LIBRARY[(kind, only)] = jit_user(namespace["call"])
+    return _LIBRARY[(kind, only)]
 
 
-_LIBRARY: dict[str, Any] = {}
+_LIBRARY: dict[tuple[str, str | None], Any] = {}
 
 
 def reads(fn: Any, name: str, _seen: set | None = None) -> bool:
@@ -333,10 +343,11 @@ def _port(kind: str, doc: str) -> Any:
 
     @overload(port, jit_options=INLINE)
     def _ov_port(sys, p, j, c, s):
-        if kind in LIBRARY_CODE and isinstance(sys, ChoiceType) \
-                and sys.name_of(kind) == LIBRARY:
-            law = _library_caller(kind)
-            return lambda sys, p, j, c, s: law(p, j, c, s)
+        if kind in LIBRARY_CODE and isinstance(sys, ChoiceType):
+            name = sys.name_of(kind)
+            if name == LIBRARY or name in library(kind):  # a built-in type, or all of them
+                law = _library_caller(kind, None if name == LIBRARY else name)
+                return lambda sys, p, j, c, s: law(p, j, c, s)
         call = _bound(sys, kind, ("s",))
         if call is None:
             return None

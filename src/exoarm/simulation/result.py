@@ -213,7 +213,7 @@ def _signals_choice(model: Any, p: np.ndarray, rest: tuple) -> Any:
         return sys
     one = single_run_choice(sys, p[None, :])
     typ = numba.typeof(one)
-    return one if any(sig[0] == typ for sig in driver.run_rows.overloads) else sys
+    return one if any(sig[0] == typ for sig in list(driver.run_rows.overloads)) else sys
 
 
 def _grid_signals(result: SimulationResult) -> dict[str, np.ndarray]:

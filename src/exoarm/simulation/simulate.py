@@ -147,8 +147,10 @@ def _simulate_many(models: Sequence[Model], check: bool, metrics: str,
         rest = driver.row_args(P, acc, cnt, info, status,
                                inertia_angles(int(P[0, L.N_JOINTS])), Y)
         t0 = time.perf_counter()
+        shared = sum(key[0] == sys for key in groups) > 1
         args = prepare_any(driver.run_rows, _modes(
-            sys, rest, B > 1 or (alone_in_lanes and _lanes_at_hand(sys, rest))))
+            sys, rest, B > 1 or (alone_in_lanes and _lanes_at_hand(sys, rest, shared)),
+            shared))
         compile_time = time.perf_counter() - t0
         t0 = time.perf_counter()
         driver.run_rows(*args)
@@ -288,9 +290,11 @@ def simulate_batch(model: Model,
         rest = driver.row_args(Pg, *out, Q)
         # a small batch (an optimizer's single trial point too) goes one run per thread,
         # unless the lane kernel is at hand and that would compile one
+        shared = sum(other == sys for other, _ in groups) > 1
         args = prepare_any(driver.run_rows, _modes(sys, rest, lanes and (
             len(idx) > threads
-            or (len(idx) <= 4 and threads <= 4 and _lanes_at_hand(sys, rest)))))
+            or (len(idx) <= 4 and threads <= 4 and _lanes_at_hand(sys, rest, shared))),
+            shared))
         in_lanes = in_lanes and args[1] is VECTOR
         t0 = time.perf_counter()
         with _watch(progress, finished, out[3]):
@@ -351,23 +355,38 @@ def prepare_batches(model: Model) -> None:
     prepare_any(driver.run_rows, _modes(sys, rest, False))
 
 
-def _modes(sys: Choice, rest: tuple, lanes: bool) -> list[tuple[tuple, str]]:
+def _one_run_choice(sys: Choice, rest: tuple, shared: bool) -> Choice:
+    """The Choice of the one-run kernels for a group of rows (``rest``: its
+    :func:`driver.row_args`, ``sys``: its loop's choice). A group alone gets a kernel of
+    its own controller, scenario and kind of loop (:func:`single_run_choice`), the least
+    to compile; groups that differ only in those (``shared``: several in one call, as
+    the final runs of a comparison) share the lane loop's choice, one compilation for
+    all, which is also taken wherever this process has it loaded. The numbers are the
+    same either way."""
+    if shared or tuple(numba.typeof(a) for a in (sys, 0.0, VECTOR, *rest)) \
+            in driver.run_rows.overloads:
+        return sys
+    return single_run_choice(sys, rest[0])
+
+
+def _modes(sys: Choice, rest: tuple, lanes: bool,
+           shared: bool = False) -> list[tuple[tuple, str]]:
     """The kernels ``prepare_any`` tries for :func:`driver.run_rows` with ``rest``
     (:func:`driver.row_args`): 4 runs in lanes first if ``lanes``, then one run, then
-    one run at one instant at a time. The one-run kernels compile only the rows'
-    controller, scenario and kind of loop (:func:`single_run_choice`)."""
-    one_sys = single_run_choice(sys, rest[0])
+    one run at one instant at a time, the one-run kernels of
+    :func:`_one_run_choice`."""
+    one_sys = _one_run_choice(sys, rest, shared)
     one = [((one_sys, 0.0, VECTOR, *rest), "single run"),
            ((one_sys, 0.0, 0.0, *rest), "one-instant")]
     return [((sys, VECTOR, VECTOR, *rest), "batch"), *one] if lanes else one
 
 
-def _lanes_at_hand(sys: Choice, rest: tuple) -> bool:
+def _lanes_at_hand(sys: Choice, rest: tuple, shared: bool = False) -> bool:
     """Whether the lane kernel is compiled (here or on disk) and the single run's is not:
     a run alone then takes it, the same numbers without a compilation."""
     return (ready(driver.run_rows, (sys, VECTOR, VECTOR, *rest))
-            and not ready(driver.run_rows, (single_run_choice(sys, rest[0]), 0.0, VECTOR,
-                                            *rest)))
+            and not ready(driver.run_rows, (_one_run_choice(sys, rest, shared), 0.0,
+                                            VECTOR, *rest)))
 
 
 def _changes_choice(row: Mapping[str, Any]) -> bool:
