@@ -59,7 +59,7 @@ def test_a_sampled_loop_compiles_its_ticks(paper):
 def test_rows_of_another_structure_are_refused(paper):
     P = pack_batch(paper, [{}, {"controller.type": "pd-gravity"}])
     assert P[0, L.LAW] != P[1, L.LAW]
-    with pytest.raises(ValueError, match="structure"):
+    with pytest.raises(ValueError, match="law, scenario"):
         single_run_choice(loop_choice(paper, P[0]), P)
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from exoarm import layout as L
@@ -39,21 +41,28 @@ def single_run_choice(sys: Choice, P: np.ndarray) -> Choice:
     vector's code selects one) and both kinds of control loop (its ``DISCRETE`` slot).
     A one-run kernel is compiled for what its rows use only: the controller and
     scenario named by their codes, and ``loop`` ``continuous`` or ``sampled``, so that a
-    continuous run compiles no tick of a sampled loop (a quarter of a first
-    compilation). The rows must agree on the structure columns (``layout.STRUCTURE``),
-    as the batches' groups do.
+    continuous run compiles no tick of a sampled loop. The rows must agree on those
+    codes, as the batches' groups (keyed by ``layout.STRUCTURE``) do.
     """
-    parts = dict((k, n) for k, n, _ in sys.parts)
-    if parts.get("system") != "closed-loop":
+    if ("system", "closed-loop", "") not in sys.parts:
         return sys
-    codes = P[:, L.STRUCTURE]
+    codes = P[:, _CODES]
     if not (codes == codes[0]).all():
-        raise ValueError("single_run_choice: the rows differ in their structure columns")
-    p = P[0]
-    for kind, slot in L.LIBRARY_CODE.items():
+        raise ValueError("single_run_choice: the rows differ in their law, scenario or "
+                         "kind of loop")
+    return _single(sys, *(float(x) for x in codes[0]))
+
+
+_CODES = [*L.LIBRARY_CODE.values(), L.DISCRETE]  # what a one-run Choice fixes
+
+
+@functools.lru_cache(maxsize=256)
+def _single(sys: Choice, *codes: float) -> Choice:
+    parts = {k: n for k, n, _ in sys.parts}
+    for (kind, _), code in zip(L.LIBRARY_CODE.items(), codes, strict=False):
         if parts[kind] == LIBRARY:
-            parts[kind] = library(kind)[int(p[slot])]
-    parts["loop"] = "sampled" if p[L.DISCRETE] != 0.0 else "continuous"
+            parts[kind] = library(kind)[int(code)]
+    parts["loop"] = "sampled" if codes[-1] != 0.0 else "continuous"
     return choice(parts, {k: t for k, _, t in sys.parts if t})
 
 

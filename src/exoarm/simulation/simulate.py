@@ -10,6 +10,7 @@ from typing import Any
 
 import numba
 import numpy as np
+from numba.core import types
 
 from exoarm import layout as L
 from exoarm._simd import VECTOR
@@ -363,9 +364,11 @@ def _one_run_choice(sys: Choice, rest: tuple, shared: bool) -> Choice:
     the final runs of a comparison) share the lane loop's choice, one compilation for
     all, which is also taken wherever this process has it loaded. The numbers are the
     same either way."""
-    if shared or tuple(numba.typeof(a) for a in (sys, 0.0, VECTOR, *rest)) \
-            in driver.run_rows.overloads:
+    if shared:
         return sys
+    typ = numba.typeof(sys)
+    if any(sig[0] == typ and sig[1] == types.float64 for sig in list(driver.run_rows.overloads)):
+        return sys  # loaded here (the rows' structure fixes the rest of the signature)
     return single_run_choice(sys, rest[0])
 
 
