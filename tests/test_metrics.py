@@ -128,3 +128,18 @@ def test_batches_report_every_metric_or_only_the_errors(paper):
     assert {"rms_F_H4", "settling_time_1", "energy_all", "peak_U_4"} <= set(df.columns)
     with pytest.raises(ValueError, match="metrics must be"):
         exoarm.simulate_batch(model, rows, metrics="some")
+
+
+def test_to_dict_is_asdict_with_every_field():
+    import dataclasses
+    import json
+
+    acc = np.zeros(exoarm.layout.ACC_SIZE)
+    acc[exoarm.layout.ACC_COUNT] = 11.0
+    acc[exoarm.layout.ACC_SUM_EF2:exoarm.layout.ACC_SUM_EF2 + 2] = [4.0, 9.0]
+    m = M.metrics_from_sums(acc, 1, 2, span=1.0, theta0=np.zeros(1))
+    d = m.to_dict()
+    assert d == dataclasses.asdict(m)
+    assert list(d) == [f.name for f in dataclasses.fields(m)]
+    assert d["rms_F_H"] is not None and isinstance(d["rms_eF"], tuple)
+    assert json.loads(json.dumps(d, allow_nan=True)).keys() == d.keys()

@@ -8,7 +8,7 @@ stored signals, for a user's own traces and for the tests.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -153,8 +153,13 @@ class Metrics:
     work: tuple[float, ...] | None = None
 
     def to_dict(self) -> dict:
-        """Plain-Python dict (JSON-ready)."""
-        return asdict(self)
+        """Plain-Python dict (JSON-ready): ``dataclasses.asdict``'s, without its deep
+        copy (every field is a float, an int, a tuple of floats or None, none mutable;
+        the optimizers read one per simulated point)."""
+        return {name: getattr(self, name) for name in _FIELDS}
+
+
+_FIELDS = tuple(f.name for f in fields(Metrics))
 
 
 def _floats(v: np.ndarray) -> tuple[float, ...]:
@@ -214,7 +219,7 @@ def metrics_from_sums(acc: np.ndarray, n_joints: int, n_cuffs: int, *,
     settle = np.where(step == 0.0, np.nan, settle)
     energy = dt * (joints(L.ACC_SUM_PE) - 0.5 * joints(L.ACC_EDGE_PE))
     work = dt * (joints(L.ACC_SUM_PM) - 0.5 * joints(L.ACC_EDGE_PM))
-    return Metrics(**{**asdict(base),
+    return Metrics(**{**base.to_dict(),
                       "rms_F_H": _floats(np.sqrt(fh2 / count)),
                       "rms_F_H_all": (float(np.sqrt(fh2.sum() / (count * n_cuffs)))
                                       if n_cuffs else 0.0),
