@@ -271,3 +271,22 @@ def test_loading_compiles_nothing():
     seconds, kernels, compiled = out.stdout.split()
     assert int(kernels) > 20 and int(compiled) == 0  # the kernels exist, none is compiled
     assert float(seconds) < 2.0
+
+
+@pytest.mark.parametrize("overrides", [
+    {"cuffs.2.K": 900.0, "masses.1.mass": 1.3},
+    {"controller.type": "pd-gravity", "controller.Kp": 7.0},
+    {"arm.friction.2": 0.5, "scenario.theta0": [0.1, 0.2, 0.3, 0.4]},
+    {"control_loop.rate_hz": 500.0, "cuffs.3.axis": "y"},
+])
+def test_overrides_in_place_build_the_deep_copy_s_model(paper, overrides):
+    from exoarm.model.load import apply_overrides
+    from exoarm.model.schema import build_model
+
+    before = paper.to_mapping()
+    fast = paper.with_overrides(overrides)
+    slow = build_model(apply_overrides(paper.to_mapping(), overrides), origin=paper.name)
+    assert fast == slow and fast != paper
+    assert paper.to_mapping() == before  # the model it came from is untouched
+    mapping = paper.to_mapping()
+    assert apply_overrides(mapping, overrides) is not mapping and mapping == before

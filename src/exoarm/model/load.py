@@ -159,15 +159,18 @@ def _retype(raw: dict[str, Any], overrides: Mapping[str, Any]) -> None:
                         cuff.pop(name, None)
 
 
-def apply_overrides(raw: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
+def apply_overrides(raw: Mapping[str, Any], overrides: Mapping[str, Any], *,
+                    fresh: bool = False) -> dict[str, Any]:
     """Return a deep copy of ``raw`` with dotted paths replaced.
 
     Path parts are table keys, or 1-based indices into lists and arrays of tables
     (``"cuffs.3.axis"``, ``"arm.friction.2"``). A missing key is created, so that
     validation can reject it by name if it is unknown. An override that selects another
     component type (``controller.type``) drops the old type's parameters first.
+    ``fresh``: ``raw`` is the caller's own new mapping (as ``Model.to_mapping`` makes),
+    changed in place instead of copied.
     """
-    out = copy.deepcopy(dict(raw))
+    out = raw if fresh and isinstance(raw, dict) else copy.deepcopy(dict(raw))
     _retype(out, overrides)
     for path, value in overrides.items():
         parts = path.split(".")

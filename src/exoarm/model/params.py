@@ -353,7 +353,9 @@ class Model:
 
         if not overrides:
             return self
-        return build_model(apply_overrides(self.to_mapping(), overrides), origin=self.name)
+        # to_mapping builds new tables of immutable values: nothing to copy
+        return build_model(apply_overrides(self.to_mapping(), overrides, fresh=True),
+                           origin=self.name)
 
     def to_mapping(self) -> dict[str, Any]:
         """The model as a complete model-file mapping (every default written out):
