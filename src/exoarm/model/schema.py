@@ -220,9 +220,7 @@ def _is_folder_name(text: str) -> bool:
 def _model_name(ck: Checker, value: Any) -> str:
     """The model's name: it names the default run folder (``runs/NAME``), so it must be
     one folder name, not a path."""
-    if not isinstance(value, str):
-        raise ck.fail("model.name", f"expected a string, got {_written(value)}")
-    if not _is_folder_name(value):
+    if not _is_folder_name(_text(ck, value, "model.name")):
         raise ck.fail("model.name", f"must be a folder name (1 to {MAX_NAME} characters, no "
                       f"'/', '\\', ':' or control character, not starting with '.'), got "
                       f"{value!r}")

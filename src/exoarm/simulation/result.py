@@ -201,19 +201,16 @@ def _signals_choice(model: Any, p: np.ndarray, rest: tuple) -> Any:
     built-in law, unless it is not compiled while this process holds a one-run kernel
     of the run's own components (an ``exoarm.simulate`` just before): then that choice,
     whose functions are typed already. The numbers are the same either way."""
-    import numba
-
-    from exoarm.simulation import driver
     from exoarm.simulation.choice import loop_choice, single_run_choice
     from exoarm.simulation.compiled import ready
     from exoarm.simulation.signals import signals
+    from exoarm.simulation.simulate import one_run_loaded
 
     sys = loop_choice(model, p)
     if ready(signals, (sys, *rest)):
         return sys
     one = single_run_choice(sys, p[None, :])
-    typ = numba.typeof(one)
-    return one if any(sig[0] == typ for sig in list(driver.run_rows.overloads)) else sys
+    return one if one_run_loaded(one) else sys
 
 
 def _grid_signals(result: SimulationResult) -> dict[str, np.ndarray]:

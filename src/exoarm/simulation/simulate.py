@@ -364,12 +364,17 @@ def _one_run_choice(sys: Choice, rest: tuple, shared: bool) -> Choice:
     the final runs of a comparison) share the lane loop's choice, one compilation for
     all, which is also taken wherever this process has it loaded. The numbers are the
     same either way."""
-    if shared:
+    if shared or one_run_loaded(sys):
         return sys
-    typ = numba.typeof(sys)
-    if any(sig[0] == typ and sig[1] == types.float64 for sig in list(driver.run_rows.overloads)):
-        return sys  # loaded here (the rows' structure fixes the rest of the signature)
     return single_run_choice(sys, rest[0])
+
+
+def one_run_loaded(sys: Choice) -> bool:
+    """Whether this process holds a one-run kernel of the loop for ``sys``, compiled or
+    loaded (a group's structure fixes the rest of its signature)."""
+    typ = numba.typeof(sys)
+    return any(sig[0] == typ and sig[1] == types.float64
+               for sig in list(driver.run_rows.overloads))  # a copy: threads compile
 
 
 def _modes(sys: Choice, rest: tuple, lanes: bool,
