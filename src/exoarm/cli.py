@@ -341,11 +341,14 @@ def build_parser() -> argparse.ArgumentParser:
                      help="rms_eF<k>, rms_eF_all, theta_error, final_error, ..., a weighted "
                           "sum like 0.5*rms_eF4+2*theta_error, or a robust one like "
                           "p95(rms_eF4) (default rms_eF4)")
-    opt.add_argument("--seed", type=int, default=0)
+    opt.add_argument("--seed", type=int, default=0,
+                     help="seed of BCMO's random numbers (default 0)")
     opt.add_argument("--samples", type=int, default=64,
                      help="for a robust objective such as p95(rms_eF4): the size of its "
-                          "seeded sample set of the [[uncertainty]] fields (default 64)")
-    opt.add_argument("--sample-seed", type=int, default=0, help="seed of that sample set")
+                          "seeded sample set of the model's [[uncertainty]] fields "
+                          "(default 64)")
+    opt.add_argument("--sample-seed", type=int, default=0,
+                     help="seed of that sample set (default 0)")
     opt.add_argument("--store", metavar="RUN.sqlite",
                      help="SQLite file of evaluations; rerunning the command resumes")
     opt.add_argument("--workers", type=int, default=None,
@@ -353,7 +356,8 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                      help="fixed model overrides, as for simulate")
     opt.add_argument("--landscape", type=int, default=25, metavar="N",
-                     help="for two variables, an N x N grid of the objective (0: none)")
+                     help="for two variables, an N x N grid of the objective, N^2 more "
+                          "simulations (default 25; 0: none)")
     opt.add_argument("--out", help="run folder (default runs/optimize-MODEL)")
     opt.add_argument("--json", action="store_true", help="print the result as JSON")
     opt.add_argument("--quiet", action="store_true", help="no progress lines")
@@ -366,16 +370,18 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--controllers", default=",".join(LIBRARY), metavar="A,B,...",
                      help=f"controller types (default {','.join(LIBRARY)})")
     cmp.add_argument("--scenario", choices=SCENARIOS, default=None,
-                     help="make the model's step a minimum-jerk reach or a sinusoid")
+                     help="make the model's step a minimum-jerk reach to its target in 2 s or a "
+                          "0.25 Hz sinusoid about it (default the model's own scenario)")
     cmp.add_argument("--tune", action="store_true",
                      help="tune each controller's gains by BCMO (CMA-ES beside it)")
     cmp.add_argument("--objective", default=None,
                      help="what tuning minimises and the table ranks by, as for optimize "
                           "(default the last cuff's RMS force error: rms_eF4 on paper2023)")
     cmp.add_argument("--budget", type=int, default=550,
-                     help="evaluations per tuning run (default 550; at least 100, "
-                          "two BCMO generations, with --tune)")
-    cmp.add_argument("--seed", type=int, default=0, help="optimizer seed")
+                     help="evaluations per tuning run, with --tune (default 550; at least 100: "
+                          "BCMO's first population of 50 and one generation; rounded down "
+                          "to a whole generation)")
+    cmp.add_argument("--seed", type=int, default=0, help="optimizer seed (default 0)")
     cmp.add_argument("--workers", type=int, default=None, help="threads (default all cores)")
     cmp.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                      help="model overrides, as for simulate")
@@ -388,7 +394,7 @@ def build_parser() -> argparse.ArgumentParser:
     rob.add_argument("model", nargs="?", default="paper2023",
                      help="shipped model name or TOML path (default paper2023)")
     rob.add_argument("--samples", type=int, default=256, help="sample set size (default 256)")
-    rob.add_argument("--seed", type=int, default=0, help="seed of the sample set")
+    rob.add_argument("--seed", type=int, default=0, help="seed of the sample set (default 0)")
     rob.add_argument("--controllers", default=None, metavar="A,B,...",
                      help="controller types, each on the same samples (default the model's)")
     rob.add_argument("--workers", type=int, default=None, help="threads (default all cores)")

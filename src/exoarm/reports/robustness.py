@@ -68,7 +68,9 @@ def robustness(model: Model, controllers: Sequence[str] | None = None, *, sample
         JSON-ready: per controller and metric the statistics, and each run's values.
     """
     if not model.uncertainty:
-        raise ModelError(f"{model.name}: no [[uncertainty]] entries: nothing to sample")
+        raise ModelError(f"{model.name}: no [[uncertainty]] entries: nothing to sample "
+                         "(add them to the model file or with --set 'uncertainty=[...]', "
+                         "as exoarm robustness --help shows)")
     if samples < 1:
         raise ModelError(f"--samples: at least 1, got {samples}")
     names = list(controllers or [model.controller.type])
