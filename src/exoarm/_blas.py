@@ -1,8 +1,8 @@
 """Numba's first kernel load without importing SciPy's linear algebra.
 
 When Numba first compiles or loads a kernel in a process it imports its NumPy support,
-which asks whether a BLAS is there by importing ``scipy.linalg`` (about 0.25 s of a
-cached start of about 1 s on a 2-core machine). exoarm's kernels call no BLAS. Before
+which asks whether a BLAS is there by importing ``scipy.linalg``, a large share of a
+cached start (``docs/performance.md``). exoarm's kernels call no BLAS. Before
 that first load, :func:`defer_blas_check` makes Numba's one check at import ask only
 whether SciPy's linear algebra is installed; a kernel that does use BLAS (``np.dot`` in
 a user's component) still imports it when it is compiled, through Numba's own checks,

@@ -4,8 +4,8 @@ Numba compiles every function a kernel calls as a library of its own and makes e
 ready to call from Python: a CPython wrapper, a C wrapper, and machine code for the
 library with all of its own callees linked in. A kernel's callees are inlined into it,
 so that work is thrown away, and it grows with the depth of the call tree (each level
-emits machine code for everything below it again): on the paper's loop it was about
-40 % of a first compilation.
+emits machine code for everything below it again), a large share of a first
+compilation of the paper's loop (``docs/performance.md``, Compilation).
 
 Inside :func:`linking_only` (which :func:`exoarm.simulation.compiled.prepare` enters
 around the one kernel it compiles), every function compiled on the way is lowered to

@@ -2,7 +2,7 @@
 
 ``exoarm reproduce`` starts by compiling the lane kernel of its first reading (the
 printed arm dynamics), one core busy; the lane kernels of its other dynamics and of its
-comparison take 20 to 40 s each to compile. A child process started at the beginning
+comparison take tens of seconds each to compile. A child process started at the beginning
 (``python -m exoarm.reports.warm MODEL``) compiles those on the idle core into the
 shared kernel cache, in the order the job needs them; the job then loads them instead of
 compiling. Nothing depends on it: a kernel the child has not finished is compiled by the
@@ -38,8 +38,8 @@ def warm(model_name: str) -> None:
     lanes, which the job compiles itself first (here a load, normally). The job's single
     runs borrow these (:func:`~exoarm.simulation.simulate.simulate_many`). Last, for the
     same three and at the lowest priority (the job's study, on every core, comes first),
-    the output signals kernels that the readings' and the comparison's figures need (4
-    to 8 s each), which the job would otherwise compile on one core with the other
+    the output signals kernels that the readings' and the comparison's figures need,
+    which the job would otherwise compile on one core with the other
     idle."""
     import os
 

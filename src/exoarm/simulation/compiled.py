@@ -31,10 +31,10 @@ from exoarm.errors import ModelError
 from exoarm.progress import discount
 
 # Seconds each kind of compilation took on the 2-core machine the project is developed
-# on, with _probe() taking _PROBE_THERE seconds on it at the time (2026-12-16).
+# on, with _probe() taking _PROBE_THERE seconds on it at the time.
 _DEFAULT_SECONDS = {"single run": 45.0, "batch": 50.0,
                     "one-instant": 40.0, "output signals": 6.5, "ode": 12.0}
-_PROBE_THERE = 0.0158  # 15 to 17 ms that day
+_PROBE_THERE = 0.0158  # s
 _TIMES = CACHE_DIR / "compile_seconds.json"
 _compiled = [False]  # whether this process has compiled a kernel yet
 quiet = False
@@ -46,8 +46,8 @@ def _probe() -> float:
     and string operations, as a compiler's typing does), the best of five.
 
     Compiling is Python-bound, so a compilation takes about this many probes wherever
-    and whenever it runs; the machine this project is measured on drifts by a factor
-    of five from one day to the next.
+    and whenever it runs, while a machine's speed can drift severalfold from one day to
+    the next.
     """
     best = float("inf")
     for _ in range(5):
@@ -84,7 +84,7 @@ def _remember(what: str, seconds: float, probe: float) -> None:
 
 
 _LATER = ", after another"  # a compilation after the process's first reuses its callees
-_LATER_SHARE = 0.6  # of the first one's time, until measured (29 to 42 s after 55 to 65 s)
+_LATER_SHARE = 0.6  # of the first one's time, until measured
 
 
 def estimate(what: str, probe: float) -> float:
