@@ -290,3 +290,36 @@ def test_overrides_in_place_build_the_deep_copy_s_model(paper, overrides):
     assert paper.to_mapping() == before  # the model it came from is untouched
     mapping = paper.to_mapping()
     assert apply_overrides(mapping, overrides) is not mapping and mapping == before
+
+
+@pytest.mark.parametrize("check, good, bad", [
+    ("number", [0.0, -0.0, -1.5, 2e300], [math.nan, math.inf, -math.inf]),
+    ("positive", [5e-324, 2.0, 1e300], [0.0, -0.0, -1.0, math.nan, math.inf]),
+    ("nonnegative", [0.0, -0.0, 3.0], [-5e-324, -1.0, math.nan, math.inf]),
+])
+def test_vectors_of_floats_pass_and_fail_as_each_value_does(check, good, bad):
+    from exoarm.model.schema import Checker
+
+    ck = Checker("m")
+    got = ck.vector(good, "arm.friction", len(good), check)
+    assert [math.copysign(1.0, g) * abs(g) for g in got] == good
+    assert [math.copysign(1.0, g) for g in got] == [math.copysign(1.0, v) for v in good]
+    for b in bad:
+        with pytest.raises(ModelError) as one:
+            ck.checked(b, "arm.friction.2", check)
+        with pytest.raises(ModelError) as whole:
+            ck.vector([good[-1], b], "arm.friction", 2, check)
+        assert str(whole.value) == str(one.value) and "arm.friction.2: " in str(one.value)
+
+
+def test_a_model_of_numpy_floats_is_the_model_of_floats(paper):
+    """NumPy scalars and ints take each value's own check; plain floats a shortcut."""
+    def other(v):
+        if isinstance(v, dict):
+            return {k: other(x) for k, x in v.items()}
+        if isinstance(v, list):
+            return [other(x) for x in v]
+        return np.float64(v) if type(v) is float else v
+
+    raw = paper.to_mapping()
+    assert build_model(other(raw), origin="paper2023") == build_model(raw, origin="paper2023")

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -141,8 +141,13 @@ class Checker:
 
     def checked(self, value: Any, path: str, check: str) -> float:
         """A number passing one of ``components.CHECKS``."""
-        return {"number": self.number, "positive": self.positive,
-                "nonnegative": self.nonnegative}[check](value, path)
+        if check == "number":
+            return self.number(value, path)
+        if check == "positive":
+            return self.positive(value, path)
+        if check == "nonnegative":
+            return self.nonnegative(value, path)
+        raise KeyError(check)
 
     def integer(self, value: Any, path: str, lo: int, hi: int) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
@@ -164,6 +169,8 @@ class Checker:
             raise self.fail(path, f"expected a list of {n} numbers, got {value!r}")
         if len(value) != n:
             raise self.fail(path, f"expected {n} values (one per {what}), got {len(value)}")
+        if all(type(v) is float and _PASSES[check](v) for v in value):
+            return tuple(value)  # what the checks below return, without their paths
         return tuple(self.checked(v, f"{path}.{i + 1}", check) for i, v in enumerate(value))
 
     def vec3(self, value: Any, path: str) -> tuple[float, float, float]:
@@ -178,6 +185,15 @@ class Checker:
         if len(value) > most:
             raise self.fail(path, f"at most {most} entries are supported, got {len(value)}")
         return value
+
+
+# Whether a float passes a check (NaN and the infinities pass none), as Checker.checked
+# decides it; a value that does not goes through Checker.checked for its message.
+_PASSES: dict[str, Callable[[float], bool]] = {
+    "number": math.isfinite,
+    "positive": lambda x: math.isfinite(x) and x > 0.0,
+    "nonnegative": lambda x: math.isfinite(x) and x >= 0.0,
+}
 
 
 def param_value(ck: Checker, spec: ComponentSpec, name: str, value: Any, path: str,
