@@ -65,6 +65,19 @@ def _first_call(cache: str) -> tuple[float, float, str]:
     return single, batch, out.stderr
 
 
+LOAD = ("import time; t0 = time.perf_counter(); import exoarm; "
+        "exoarm.load_model('paper2023'); print(time.perf_counter() - t0)")
+
+
+def _load_model_call(cache: str) -> float:
+    """Seconds to import exoarm and load the paper's model in a fresh process (with an
+    empty kernel cache: loading compiles nothing, ``tests/model/test_schema.py``)."""
+    env = {**os.environ, "EXOARM_CACHE_DIR": cache}
+    out = subprocess.run([sys.executable, "-c", LOAD], env=env, check=True,
+                         capture_output=True, text=True)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
 def _cli_first_call(cache: str) -> float:
     """Seconds of ``exoarm simulate`` (the command, figures included) in a fresh process
     with the kernel cache at ``cache``."""
@@ -141,6 +154,7 @@ def main() -> None:
     rep = 3 if args.quick else 10
 
     with tempfile.TemporaryDirectory() as cache:
+        load = min(_load_model_call(cache) for _ in range(3))
         cold, cold_batch, notice = _first_call(cache)
         warm, warm_batch, _ = _first_call(cache)
     with tempfile.TemporaryDirectory() as cache:
@@ -225,6 +239,8 @@ def main() -> None:
     cores = os.cpu_count()
     print(f"exoarm benchmark, {cores} cores, Python {sys.version.split()[0]}")
     print("paper case, T = 20 s, rtol = atol = 1e-6, 1 kHz grid")
+    print(f"load_model('paper2023'), fresh process, empty cache: {load:6.2f} s  [target <= 2]"
+          " (best of 3)")
     print(f"cold start: one simulate, fresh process, empty cache: {cold:6.2f} s  [target <= 20]"
           f"; then the lane-batch kernels: {cold_batch:.2f} s")
     print(f"cached start: one simulate, fresh process:           {warm:6.2f} s  [target <= 1]"

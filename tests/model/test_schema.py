@@ -251,26 +251,24 @@ def test_components_and_their_parameters(paper):
 
 def test_loading_compiles_nothing():
     """model/ is data and validation: a fresh process loads the paper's model without
-    compiling a kernel (the simulation's kernels are still uncompiled afterwards)."""
+    compiling a kernel (the simulation's kernels are still uncompiled afterwards). How
+    long it takes is the benchmark's (``make bench``)."""
     import subprocess
     import sys
     import textwrap
 
     code = textwrap.dedent("""
-        import gc, time
-        t0 = time.perf_counter()
+        import gc
         import exoarm
         m = exoarm.load_model("paper2023")
-        dt = time.perf_counter() - t0
         from numba.core.dispatcher import Dispatcher
         kernels = [d for d in gc.get_objects() if isinstance(d, Dispatcher)
                    and d.py_func.__module__.startswith("exoarm")]
-        print(dt, len(kernels), sum(len(d.overloads) for d in kernels))
+        print(len(kernels), sum(len(d.overloads) for d in kernels))
     """)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    seconds, kernels, compiled = out.stdout.split()
+    kernels, compiled = out.stdout.split()
     assert int(kernels) > 20 and int(compiled) == 0  # the kernels exist, none is compiled
-    assert float(seconds) < 2.0
 
 
 @pytest.mark.parametrize("overrides", [
