@@ -5,8 +5,8 @@ its rows into chunks of at least :data:`CHUNK` runs, and each Dask task runs
 :func:`exoarm.simulate_batch` on its chunk on a worker: the same packed rows through
 the same compiled loop, so every number is bit for bit the local run's. A worker that
 dies takes its chunks with it and the scheduler runs them again elsewhere, so a study
-still finishes with the same results. Dask is optional: ``pip install
-"exoarm[cluster]"``.
+still finishes with the same results. Dask is optional: ``pip install -e
+".[cluster]"`` in exoarm's folder (``make test`` installs it, pinned).
 """
 
 from __future__ import annotations
@@ -32,8 +32,8 @@ def connect(address: str | None = None) -> Any:
     try:
         from dask.distributed import Client
     except ImportError:
-        raise ExoarmError(f"--scheduler {address}: Dask is not installed "
-                          "(pip install \"exoarm[cluster]\")") from None
+        raise ExoarmError(f"--scheduler {address}: Dask is not installed (in exoarm's "
+                          "folder: .venv/bin/pip install -e \".[cluster]\")") from None
     try:
         return Client(address, timeout=CONNECT_TIMEOUT)
     except (OSError, TimeoutError, ValueError) as exc:
