@@ -25,7 +25,8 @@ Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for bot
     rtol = atol = 1e-6, and (for the dependence on the tolerance) at 1e-7, 1e-8, 1e-10;
 
 and prints each time with the ratio (c)/(a). Compilation is measured apart, in fresh
-processes: one ``exoarm.simulate`` with an empty kernel cache (compiles what a single
+processes: ``exoarm.load_model`` (which compiles nothing), one ``exoarm.simulate`` with
+an empty kernel cache (compiles what a single
 run needs), the same with the cache it left (load only), and the batch kernels (SIMD
 lanes) on top.
 """
@@ -287,6 +288,7 @@ def main() -> None:
     print(f"targets: (c)/(a) >= 200 -> {'met' if c_med / a_med >= 200 else 'missed'}; "
           f"(d) at 1e-8 <= 1.5 s -> {'met' if d8 <= 1.5 else 'missed'}; "
           f"(d) at 1e-6 <= 1.2 s -> {'met' if d_med <= 1.2 else 'missed'}; "
+          f"load_model <= 2 s -> {'met' if load <= 2 else 'missed'}; "
           f"cold start <= 20 s -> {'met' if cold <= 20 else 'missed'}; "
           f"cached start <= 1 s -> {'met' if warm <= 1 else 'missed'}; "
           f"comparison <= 30 s -> {'met' if e_time <= 30 else 'missed'}; "
