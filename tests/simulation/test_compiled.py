@@ -68,32 +68,35 @@ def test_numbas_default_makes_gathers_of_the_same_loop():
     assert "vgather" in asm or "vscatter" in asm
 
 
-def test_the_notice_scales_its_estimate_by_the_machines_speed_now(tmp_path, monkeypatch):
+def test_the_notice_says_this_machines_last_time_else_the_default(tmp_path, monkeypatch):
     monkeypatch.setattr(compiled, "_TIMES", tmp_path / "compile_seconds.json")
-    then = compiled._PROBE_THERE
     default = compiled._DEFAULT_SECONDS["single run"]
-    assert compiled.estimate("single run", then) == pytest.approx(default)
-    assert compiled.estimate("single run", 0.25 * then) == pytest.approx(0.25 * default)
-    # a measurement of this machine replaces the default, scaled by its own probe
-    compiled._remember("single run", 30.0, 0.02)
-    assert compiled.estimate("single run", 0.01) == pytest.approx(15.0)
-    assert compiled.estimate("batch", then) == pytest.approx(compiled._DEFAULT_SECONDS["batch"])
-    # an older file's bare seconds (no probe beside them), or a damaged one, are not used
-    for text in ('{"single run": 11.4}', '{"single run": [null, 1]}', '[1, 2]', '{'):
+    assert compiled.estimate("single run") == pytest.approx(default)
+    # a measurement of this machine replaces the default, for its kind only
+    compiled._remember("single run", 30.0)
+    assert compiled.estimate("single run") == pytest.approx(30.0)
+    assert compiled.estimate("batch") == pytest.approx(compiled._DEFAULT_SECONDS["batch"])
+    compiled._remember("single run", 21.04)
+    assert compiled.estimate("single run") == pytest.approx(21.0)
+    # an older file's [seconds, probe] pairs still give their seconds
+    compiled._TIMES.write_text('{"single run": [11.4, 0.01]}')
+    assert compiled.estimate("single run") == pytest.approx(11.4)
+    # a damaged file, or nonsense in it, is not used
+    for text in ('{"single run": [null, 1]}', '{"single run": -3}', '{"single run": true}',
+                 '[1, 2]', '{'):
         compiled._TIMES.write_text(text)
-        assert compiled.estimate("single run", then) == pytest.approx(default)
-
+        assert compiled.estimate("single run") == pytest.approx(default)
 
 
 def test_a_later_compilation_in_a_process_is_estimated_apart(tmp_path, monkeypatch):
     monkeypatch.setattr(compiled, "_TIMES", tmp_path / "compile_seconds.json")
     later = "single run" + compiled._LATER
-    compiled._remember("single run", 50.0, 0.02)
+    compiled._remember("single run", 50.0)
     # not measured yet: a share of the first one's time
-    assert compiled.estimate(later, 0.02) == pytest.approx(compiled._LATER_SHARE * 50.0)
-    compiled._remember(later, 20.0, 0.01)
-    assert compiled.estimate(later, 0.02) == pytest.approx(40.0)
-    assert compiled.estimate("single run", 0.02) == pytest.approx(50.0)
+    assert compiled.estimate(later) == pytest.approx(compiled._LATER_SHARE * 50.0)
+    compiled._remember(later, 20.0)
+    assert compiled.estimate(later) == pytest.approx(20.0)
+    assert compiled.estimate("single run") == pytest.approx(50.0)
 
 
 def test_prepare_remembers_each_compilation_under_its_kind(tmp_path, monkeypatch):
@@ -104,4 +107,4 @@ def test_prepare_remembers_each_compilation_under_its_kind(tmp_path, monkeypatch
         compiled.prepare(numba.njit(_strided), (np.ones(64), n, 0.5), "toy")
     known = compiled._known()
     assert set(known) == {"toy", "toy" + compiled._LATER}
-    assert all(seconds > 0 and probe > 0 for seconds, probe in known.values())
+    assert all(seconds > 0 for seconds in known.values())

@@ -4,9 +4,8 @@ The first run of a combination of components compiles its kernels (tens of secon
 later runs load them from the on-disk cache (:mod:`exoarm._jit`). :func:`prepare`
 compiles or loads the kernel for the given arguments before the run is timed, so that a
 result's ``wall_time`` is the simulation's alone, and prints one line to stderr before
-a compilation starts. How long a compilation took is remembered in the cache folder,
-beside how fast a fixed piece of Python ran just before it (:func:`_probe`), so that
-the next notice on this machine can say, scaled to how fast the machine is that day.
+a compilation starts. How long a compilation took is remembered in the cache folder, so
+that the next notice on this machine can say.
 """
 
 from __future__ import annotations
@@ -30,53 +29,38 @@ from exoarm._linkonly import linking_only
 from exoarm.errors import ModelError
 from exoarm.progress import discount
 
-# Seconds each kind of compilation took on the 2-core machine the project is developed
-# on, with _probe() taking _PROBE_THERE seconds on it at the time.
-_DEFAULT_SECONDS = {"single run": 45.0, "batch": 50.0,
-                    "one-instant": 40.0, "output signals": 6.5, "ode": 12.0}
-_PROBE_THERE = 0.0158  # s
+# Seconds each kind of compilation takes, first in its process, on the 2-core machine
+# the project is developed on (fresh processes, empty kernel caches): what a notice says
+# until this machine has measured its own.
+_DEFAULT_SECONDS = {"single run": 25.0, "batch": 40.0,
+                    "one-instant": 25.0, "output signals": 7.5, "ode": 12.0}
 _TIMES = CACHE_DIR / "compile_seconds.json"
 _compiled = [False]  # whether this process has compiled a kernel yet
 quiet = False
 """Set True to suppress the notices (tests, and callers with their own progress)."""
 
 
-def _probe() -> float:
-    """Seconds this machine takes now for a fixed piece of pure-Python work (dictionary
-    and string operations, as a compiler's typing does), the best of five.
-
-    Compiling is Python-bound, so a compilation takes about this many probes wherever
-    and whenever it runs, while a machine's speed can drift severalfold from one day to
-    the next.
-    """
-    best = float("inf")
-    for _ in range(5):
-        t0 = time.perf_counter()
-        d: dict[str, int] = {}
-        for i in range(20_000):
-            k = f"v{i % 997}"
-            d[k] = d.get(k, 0) + len(k)
-        sorted(d.items())
-        best = min(best, time.perf_counter() - t0)
-    return best
-
-
-def _known() -> dict[str, list[float]]:
-    """Kind -> [seconds, probe then] of this machine's last measured compilations."""
+def _known() -> dict[str, float]:
+    """Kind -> seconds of this machine's last measured compilation of that kind."""
     try:
         data = json.loads(_TIMES.read_text())
     except (OSError, ValueError):
         return {}
     if not isinstance(data, dict):
         return {}
-    return {k: v for k, v in data.items() if isinstance(v, list) and len(v) == 2
-            and all(isinstance(x, (int, float)) and x > 0 for x in v)}
+    out = {}
+    for k, v in data.items():
+        if isinstance(v, list) and v:  # an older file: [seconds, a speed probe's seconds]
+            v = v[0]
+        if isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0:
+            out[k] = float(v)
+    return out
 
 
-def _remember(what: str, seconds: float, probe: float) -> None:
+def _remember(what: str, seconds: float) -> None:
     try:
         data = _known()
-        data[what] = [round(seconds, 1), probe]
+        data[what] = round(seconds, 1)
         _TIMES.parent.mkdir(parents=True, exist_ok=True)
         _TIMES.write_text(json.dumps(data))
     except OSError:
@@ -87,21 +71,22 @@ _LATER = ", after another"  # a compilation after the process's first reuses its
 _LATER_SHARE = 0.6  # of the first one's time, until measured
 
 
-def estimate(what: str, probe: float) -> float:
-    """Seconds a compilation of kind ``what`` should take now, the probe taking ``probe``
-    seconds: this machine's last one if measured, else the development machine's, each
-    scaled by how fast the probe runs now against then. ``what`` ending in ``_LATER``
-    is one after another compilation in the same process (it reuses that one's
-    callees, so it takes less)."""
+def estimate(what: str) -> float:
+    """Seconds a compilation of kind ``what`` should take: this machine's last one if
+    measured, else the development machine's. ``what`` ending in ``_LATER`` is one after
+    another compilation in the same process (it reuses that one's callees, so it takes
+    less).
+
+    Not scaled by a measure of the machine's speed at the moment: a fixed piece of
+    Python timed just before a compilation varies twofold at random between fresh
+    processes, and the compilation's time does not follow it (``CHANGELOG.md``).
+    """
     first = what.removesuffix(_LATER)
     known = _known()
     if what in known:
-        seconds, then = known[what]
-    else:
-        share = _LATER_SHARE if what != first else 1.0
-        base, then = known.get(first) or [_DEFAULT_SECONDS.get(first, 50.0), _PROBE_THERE]
-        seconds = share * base
-    return seconds * probe / then
+        return known[what]
+    share = _LATER_SHARE if what != first else 1.0
+    return share * (known.get(first) or _DEFAULT_SECONDS.get(first, 50.0))
 
 
 def _on_disk(dispatcher: Any, sig: tuple) -> bool:
@@ -170,18 +155,17 @@ def prepare(dispatcher: Any, args: tuple, what: str) -> float:
         dispatcher.compile(sig)
         return time.perf_counter() - t0
     faster_typing()
-    probe = _probe()
     kind = what + (_LATER if _compiled[0] else "")
-    t0 = time.perf_counter()  # the compilation's seconds, not the probe's
+    t0 = time.perf_counter()
     if not quiet:
         print(f"exoarm: compiling the {what} kernels for these components "
-              f"(first run only, about {estimate(kind, probe):.0f} s)", file=sys.stderr,
+              f"(first run only, about {estimate(kind):.0f} s)", file=sys.stderr,
               flush=True)
     with linking_only(dispatcher.py_func), _without_loop_vectorizer():
         dispatcher.compile(sig)
     seconds = time.perf_counter() - t0
     discount(seconds)  # not work: the running phases' time left leaves it out
-    _remember(kind, seconds, probe)
+    _remember(kind, seconds)
     _compiled[0] = True
     if not quiet:
         print(f"exoarm: compiled in {seconds:.1f} s (cached for later runs)", file=sys.stderr,
