@@ -127,11 +127,14 @@ def test_version_and_every_help_ends_with_an_example(tmp_path):
 
     p = run("--version", cwd=tmp_path)
     assert p.returncode == 0 and p.stdout.strip() == f"exoarm {exoarm.__version__}"
-    for command in ((), ("simulate",), ("optimize",), ("reproduce",)):
+    for command in ((), ("simulate",), ("optimize",), ("compare",), ("robustness",),
+                    ("reproduce",), ("cache",)):
         p = run(*command, "--help", cwd=tmp_path)
         assert p.returncode == 0
-        last = p.stdout.rstrip().splitlines()[-1].strip()
-        assert last.startswith("exoarm "), (command, last)
+        lines = [ln.strip() for ln in p.stdout.rstrip().splitlines()]
+        heading = max(i for i, ln in enumerate(lines) if ln in ("example:", "examples:"))
+        assert lines[heading + 1:] and all(ln.startswith(("exoarm ", "--"))
+                                           for ln in lines[heading + 1:]), (command, lines)
 
 
 def test_the_version_is_the_projects():

@@ -1,4 +1,5 @@
-"""Command line: ``exoarm simulate``, ``optimize``, ``compare``, ``robustness``, ``reproduce``.
+"""Command line: ``exoarm simulate``, ``optimize``, ``compare``, ``robustness``, ``reproduce``,
+``cache``.
 
 Errors a user can cause print one line, ``exoarm: error: ...``, and exit with status 2;
 no traceback.
@@ -282,6 +283,36 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_cache(args: argparse.Namespace) -> int:
+    import time
+
+    from exoarm import kernel_cache as kc
+
+    def mb(n: int) -> str:
+        return f"{n / 1e6:.0f} MB"
+
+    found = kc.folders()
+    if args.clear:
+        removed = kc.clear_others()
+        print(f"removed {len(removed)} kernel folder{'s' * (len(removed) != 1)} of other "
+              f"sources ({mb(sum(f.bytes for f in removed))}); kept {kc.current().name}, "
+              "this exoarm's")
+        return 0
+    total = sum(f.bytes for f in found)
+    print(f"kernel cache: {kc.CACHE_DIR} ({len(found)} folder{'s' * (len(found) != 1)}, "
+          f"{mb(total)})")
+    for f in found:
+        when = time.strftime("%Y-%m-%d %H:%M", time.localtime(f.modified)) if f.modified \
+            else "empty"
+        print(f"  {f.path.name}  {mb(f.bytes):>7}  "
+              + ("this exoarm's sources" if f.current else f"last written {when}"))
+    others = [f for f in found if not f.current]
+    if others:
+        print(f"exoarm cache --clear removes the {len(others)} of other sources "
+              f"({mb(sum(f.bytes for f in others))})")
+    return 0
+
+
 EXAMPLES = {
     "simulate": ("examples:\n  exoarm simulate paper2023 --set controller.H1=120 "
                  "--set cuffs.3.axis=y\n  exoarm simulate --csv --no-figures    "
@@ -293,6 +324,8 @@ EXAMPLES = {
     "robustness": ("example:\n  exoarm robustness paper2023 --samples 256 --seed 0 "
                    "--controllers hybrid,pd-gravity \\\n    --set 'uncertainty=[{path="
                    "\"cuffs.4.K\", distribution=\"uniform\", spread=0.2, relative=true}]'"),
+    "cache": ("examples:\n  exoarm cache            # the kernel folders and their sizes"
+              "\n  exoarm cache --clear    # remove those of other exoarm sources"),
     "reproduce": ("examples:\n  exoarm reproduce                 # the report in "
                   "runs/reproduce/, short study\n  exoarm reproduce --study full    "
                   "# the complete optimization study"),
@@ -424,6 +457,13 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--quiet", action="store_true",
                      help="no progress or compile notices on stderr")
     rep.set_defaults(func=cmd_reproduce)
+
+    cache = command("cache", "list the compiled-kernel cache, or clear what no longer serves")
+    cache.add_argument("--clear", action="store_true",
+                       help="remove the kernel folders of other exoarm sources (older "
+                            "versions, other checkouts), keeping this one's; run it while "
+                            "no other exoarm version is running")
+    cache.set_defaults(func=cmd_cache)
     return parser
 
 
