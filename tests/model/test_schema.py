@@ -319,5 +319,15 @@ def test_a_model_of_numpy_floats_is_the_model_of_floats(paper):
             return [other(x) for x in v]
         return np.float64(v) if type(v) is float else v
 
+    def leaves(v):
+        if isinstance(v, dict):
+            return [x for y in v.values() for x in leaves(y)]
+        if isinstance(v, list):
+            return [x for y in v for x in leaves(y)]
+        return [v]
+
     raw = paper.to_mapping()
-    assert build_model(other(raw), origin="paper2023") == build_model(raw, origin="paper2023")
+    built = build_model(other(raw), origin="paper2023")
+    assert built == build_model(raw, origin="paper2023")
+    numbers = [x for x in leaves(built.to_mapping()) if isinstance(x, float)]
+    assert len(numbers) > 50 and all(type(x) is float for x in numbers)  # no NumPy leaks
