@@ -289,23 +289,23 @@ def cmd_cache(args: argparse.Namespace) -> int:
     from exoarm import kernel_cache as kc
 
     def mb(n: int) -> str:
-        return f"{n / 1e6:.0f} MB"
+        return f"{n / 1e6:.1f} MB"
 
-    found = kc.folders()
     if args.clear:
         removed = kc.clear_others()
+        kept = f"; kept {kc.current().name}, this exoarm's" if kc.current().is_dir() else ""
         print(f"removed {len(removed)} kernel folder{'s' * (len(removed) != 1)} of other "
-              f"sources ({mb(sum(f.bytes for f in removed))}); kept {kc.current().name}, "
-              "this exoarm's")
+              f"sources ({mb(sum(f.bytes for f in removed))}){kept}")
         return 0
+    found = kc.folders()
     total = sum(f.bytes for f in found)
     print(f"kernel cache: {kc.CACHE_DIR} ({len(found)} folder{'s' * (len(found) != 1)}, "
           f"{mb(total)})")
     for f in found:
-        when = time.strftime("%Y-%m-%d %H:%M", time.localtime(f.modified)) if f.modified \
-            else "empty"
-        print(f"  {f.path.name}  {mb(f.bytes):>7}  "
-              + ("this exoarm's sources" if f.current else f"last written {when}"))
+        when = ("last written " + time.strftime("%Y-%m-%d %H:%M", time.localtime(f.modified))
+                if f.modified else "empty")
+        print(f"  {f.path.name}  {mb(f.bytes):>9}  "
+              + ("this exoarm's sources" if f.current else when))
     others = [f for f in found if not f.current]
     if others:
         print(f"exoarm cache --clear removes the {len(others)} of other sources "

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import re
 import shutil
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -42,22 +43,35 @@ def folders(root: Path = CACHE_DIR) -> list[Folder]:
     """The kernel folders under ``root``, the current one first, then newest first.
 
     Only direct subfolders named ``numba-<16 hex digits>`` count; links are not
-    followed.
+    followed. A file that goes while it is counted (a compilation elsewhere renames its
+    index files) is left out.
+
+    Raises
+    ------
+    OutputError
+        ``root`` or a folder in it cannot be read.
     """
     if not root.is_dir():
         return []
     mine = current().name
     out = []
-    for p in root.iterdir():
-        if not _FOLDER.fullmatch(p.name) or p.is_symlink() or not p.is_dir():
-            continue
-        size, newest = 0, 0.0
-        for f in p.rglob("*"):
-            if f.is_file() and not f.is_symlink():
-                st = f.stat()
-                size += st.st_size
-                newest = max(newest, st.st_mtime)
-        out.append(Folder(p, size, newest, p.name == mine))
+    try:
+        for p in sorted(root.iterdir()):
+            if not _FOLDER.fullmatch(p.name) or p.is_symlink() or not p.is_dir():
+                continue
+            size, newest = 0, 0.0
+            for f in p.rglob("*"):
+                try:
+                    st = f.lstat()
+                except FileNotFoundError:
+                    continue
+                if stat.S_ISREG(st.st_mode):
+                    size += st.st_size
+                    newest = max(newest, st.st_mtime)
+            out.append(Folder(p, size, newest, p.name == mine))
+    except OSError as exc:
+        raise OutputError(f"{exc.filename or root}: cannot read it "
+                          f"({exc.strerror or exc})") from None
     return sorted(out, key=lambda f: (not f.current, -f.modified))
 
 
