@@ -78,12 +78,14 @@ def test_the_notice_says_this_machines_last_time_else_the_default(tmp_path, monk
     assert compiled.estimate("batch") == pytest.approx(compiled._DEFAULT_SECONDS["batch"])
     compiled._remember("single run", 21.04)
     assert compiled.estimate("single run") == pytest.approx(21.0)
+    compiled._remember("batch", 0.004)  # a toy kernel: still remembered
+    assert compiled.estimate("batch") == pytest.approx(0.1)
     # an older file's [seconds, probe] pairs still give their seconds
     compiled._TIMES.write_text('{"single run": [11.4, 0.01]}')
     assert compiled.estimate("single run") == pytest.approx(11.4)
     # a damaged file, or nonsense in it, is not used
     for text in ('{"single run": [null, 1]}', '{"single run": -3}', '{"single run": true}',
-                 '[1, 2]', '{'):
+                 '{"single run": 1e400}', '{"single run": 0}', '[1, 2]', '{'):
         compiled._TIMES.write_text(text)
         assert compiled.estimate("single run") == pytest.approx(default)
 

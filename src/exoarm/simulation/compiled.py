@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import sys
 import time
 from collections.abc import Iterator, Sequence
@@ -52,7 +53,7 @@ def _known() -> dict[str, float]:
     for k, v in data.items():
         if isinstance(v, list) and v:  # an older file: [seconds, a speed probe's seconds]
             v = v[0]
-        if isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0:
+        if isinstance(v, (int, float)) and not isinstance(v, bool) and 0 < v < math.inf:
             out[k] = float(v)
     return out
 
@@ -60,7 +61,7 @@ def _known() -> dict[str, float]:
 def _remember(what: str, seconds: float) -> None:
     try:
         data = _known()
-        data[what] = round(seconds, 1)
+        data[what] = max(round(seconds, 1), 0.1)  # what _known takes back: > 0
         _TIMES.parent.mkdir(parents=True, exist_ok=True)
         _TIMES.write_text(json.dumps(data))
     except OSError:
