@@ -29,6 +29,18 @@ def test_cache_folder_is_keyed_by_source():
     assert _jit.numba.config.CACHE_DIR.endswith(f"numba-{_jit._source_hash()}")
 
 
+def test_an_empty_cache_variable_means_the_default_folder(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    code = "import exoarm._jit as j; print(j.CACHE_DIR)"
+    env = {**os.environ, "EXOARM_CACHE_DIR": "", "HOME": str(tmp_path)}
+    out = subprocess.run([sys.executable, "-c", code], env=env, cwd=tmp_path,
+                         capture_output=True, text=True, check=True)
+    assert Path(out.stdout.strip()) == tmp_path / ".cache" / "exoarm"
+
+
 def _save_many(args: tuple) -> None:
     from numba.core.caching import IndexDataCacheFile
 

@@ -42,7 +42,8 @@ def _source_hash() -> str:
     return h.hexdigest()[:16]
 
 
-CACHE_DIR = Path(os.environ.get("EXOARM_CACHE_DIR", Path.home() / ".cache" / "exoarm"))
+# an empty EXOARM_CACHE_DIR= means unset, not the working folder
+CACHE_DIR = Path(os.environ.get("EXOARM_CACHE_DIR") or Path.home() / ".cache" / "exoarm")
 numba.config.CACHE_DIR = str(CACHE_DIR / f"numba-{_source_hash()}")
 
 
