@@ -26,9 +26,8 @@ Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for bot
 
 and prints each time with the ratio (c)/(a). Compilation is measured apart, in fresh
 processes: ``exoarm.load_model`` (which compiles nothing), one ``exoarm.simulate`` with
-an empty kernel cache (compiles what a single
-run needs), the same with the cache it left (load only), and the batch kernels (SIMD
-lanes) on top.
+an empty kernel cache (compiles what a single run needs), the same with the cache it
+left (load only), and the batch kernels (SIMD lanes) on top.
 """
 
 from __future__ import annotations
