@@ -38,7 +38,11 @@ JOBS = {
 def test_lockstep_gives_the_results_of_separate_runs(name):
     job = JOBS[name]
     alone = Counting()
-    separate = [job(alone, s) for s in range(7)]
+    separate, requests = [], []
+    for s in range(7):
+        before = len(alone.sizes)
+        separate.append(job(alone, s))
+        requests.append(len(alone.sizes) - before)
     pooled = Counting()
     together = run_together([lambda f, s=s: job(f, s) for s in range(7)], pooled)
     for a, b in zip(separate, together, strict=True):
@@ -46,7 +50,9 @@ def test_lockstep_gives_the_results_of_separate_runs(name):
         np.testing.assert_array_equal(a.F, b.F)
         assert a.fun == b.fun
     assert sum(alone.sizes) == sum(pooled.sizes)  # every point once, none lost
-    assert len(pooled.sizes) * 7 == len(alone.sizes)  # in a seventh of the batches
+    # one batch per round of requests: as many as the job that asks most often (a BCMO
+    # run asks once more for each trial point that became its best)
+    assert len(pooled.sizes) == max(requests) < len(alone.sizes)
     assert max(pooled.sizes) == 7 * max(alone.sizes)
 
 

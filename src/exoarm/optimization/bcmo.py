@@ -11,10 +11,18 @@ start; each generation first the trial point, then the NP - 1 motions, which dep
 positions only and so form one batch) and :meth:`BCMO.tell` takes their objective values.
 Given the seed, the sequence of asked positions depends only on the told values, so an
 interrupted run replays exactly.
+
+The motions depend on the trial point's value only through whether it becomes the
+rank-1 member, which it seldom does (it is built around the centre of the box), so
+:func:`run` evaluates each trial point in one batch with the motions that follow if it
+does not (:meth:`BCMO.motions_if_kept`), and asks for the motions again only if it
+does: the same points and values as one request after the other, in one batch instead
+of two.
 """
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -96,8 +104,42 @@ class BCMO:
     def _clip(self, x: np.ndarray) -> np.ndarray:
         return np.clip(x, self.lb, self.ub)
 
-    def _sign(self) -> float:
-        return 1.0 if self.rng.random() < 0.5 else -1.0
+    def _sign(self, rng: np.random.Generator | None = None) -> float:
+        return 1.0 if (rng or self.rng).random() < 0.5 else -1.0
+
+    @property
+    def phase(self) -> str:
+        """What the next :meth:`ask` returns: ``"init"`` (the NP random points),
+        ``"trial"`` (the trial point) or ``"motion"`` (the NP - 1 motions)."""
+        return self._phase
+
+    def motions_if_kept(self) -> np.ndarray:
+        """The NP - 1 motions that follow the pending trial point if it does not become
+        the rank-1 member, shape (NP - 1, d); the optimizer's state is unchanged.
+
+        Call after :meth:`ask` has returned a trial point. If the trial's value is not
+        below the best, the next :meth:`ask` after :meth:`tell` returns exactly these
+        points (the motions draw the same random numbers whatever the trial's value).
+        """
+        if self._phase != "trial" or self._pending is None:
+            raise RuntimeError("motions_if_kept() needs a pending trial point")
+        return self._motions(copy.deepcopy(self.rng), self.X[0].copy())
+
+    def _motions(self, rng: np.random.Generator, xio: np.ndarray) -> np.ndarray:
+        """Composite motion of ranks 2..NP towards the instant global point ``xio``,
+        in place on a copy of the population, drawing from ``rng``."""
+        X, NP, d = self.X.copy(), self.NP, self.d
+        for i in range(2, NP + 1):
+            j = int(rng.integers(1, i))        # rank 1..i-1
+            dist = np.sum(np.abs(xio - X[j - 1])) / d
+            if rng.random() < 0.5:
+                kvj = np.exp(-(j / NP) * dist) * rng.random(d)
+            else:
+                kvj = np.exp(-(1.0 - j / NP) * dist) * (-rng.random(d))
+            kvij = self._sign(rng) * rng.random(d)
+            X[i - 1] = self._clip(X[i - 1] + kvij * (X[j - 1] - X[i - 1])
+                                  + kvj * (xio - X[j - 1]))
+        return X[1:]
 
     def ask(self) -> np.ndarray:
         """Positions to evaluate next, shape (k, d)."""
@@ -118,19 +160,7 @@ class BCMO:
             u = self._clip(0.5 * (self.lb + self.ub) + vt + vr)
             self._pending = u[None, :]
         else:  # composite motion of ranks 2..NP, in place, using positions only
-            X, NP, d = self.X.copy(), self.NP, self.d
-            xio = self._xio
-            for i in range(2, NP + 1):
-                j = int(self.rng.integers(1, i))        # rank 1..i-1
-                dist = np.sum(np.abs(xio - X[j - 1])) / d
-                if self.rng.random() < 0.5:
-                    kvj = np.exp(-(j / NP) * dist) * self.rng.random(d)
-                else:
-                    kvj = np.exp(-(1.0 - j / NP) * dist) * (-self.rng.random(d))
-                kvij = self._sign() * self.rng.random(d)
-                X[i - 1] = self._clip(X[i - 1] + kvij * (X[j - 1] - X[i - 1])
-                                      + kvj * (xio - X[j - 1]))
-            self._pending = X[1:]
+            self._pending = self._motions(self.rng, self._xio)
         return self._pending.copy()
 
     def tell(self, values: Sequence[float]) -> None:
@@ -164,15 +194,37 @@ class BCMO:
         self.X, self.F = self.X[order], self.F[order]
 
 
-def run(optimizer: BCMO, evaluate: Callable[[np.ndarray], np.ndarray]) -> OptimizeResult:
-    """Drive an ask/tell BCMO to the end; ``evaluate`` maps (k, d) points to k values."""
+def run(optimizer: BCMO, evaluate: Callable[[np.ndarray], np.ndarray], *,
+        ahead: bool = True) -> OptimizeResult:
+    """Drive an ask/tell BCMO to the end; ``evaluate`` maps (k, d) points to k values.
+
+    With ``ahead`` (the default), each trial point goes to ``evaluate`` in one batch with
+    :meth:`BCMO.motions_if_kept`; if the trial becomes the rank-1 member, the motions
+    it changes are evaluated in a second call. The result is the same either way (the
+    points, their values and their order); ``ahead=False`` makes one call per request.
+    """
     Xs, Fs = [], []
-    while not optimizer.done:
-        pts = optimizer.ask()
-        vals = np.asarray(evaluate(pts), dtype=float).reshape(-1)
+
+    def tell(pts: np.ndarray, vals: np.ndarray) -> None:
         optimizer.tell(vals)
         Xs.append(pts)
         Fs.append(vals)
+
+    def values(pts: np.ndarray) -> np.ndarray:
+        return np.asarray(evaluate(pts), dtype=float).reshape(-1)
+
+    while not optimizer.done:
+        pts = optimizer.ask()
+        if not (ahead and optimizer.phase == "trial"):
+            tell(pts, values(pts))
+            continue
+        guess = optimizer.motions_if_kept()
+        both = values(np.vstack([pts, guess]))
+        if both.shape[0] != len(pts) + len(guess):
+            raise ValueError(f"expected {len(pts) + len(guess)} values, got {both.shape[0]}")
+        tell(pts, both[:len(pts)])
+        motions = optimizer.ask()
+        tell(motions, both[len(pts):] if np.array_equal(motions, guess) else values(motions))
     x, fun = optimizer.best
     X, F = np.vstack(Xs), np.concatenate(Fs)
     return OptimizeResult(x=x, fun=fun, nfev=F.shape[0],
@@ -199,4 +251,5 @@ def minimize(f: Callable[[np.ndarray], float], bounds: Sequence[tuple[float, flo
     OptimizeResult
     """
     opt = BCMO(bounds, np_=np_, generations=generations, seed=seed)
-    return run(opt, lambda pts: np.array([f(x) for x in pts]))
+    # one point at a time: nothing to gain from evaluating the motions ahead
+    return run(opt, lambda pts: np.array([f(x) for x in pts]), ahead=False)
