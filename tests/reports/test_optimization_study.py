@@ -31,6 +31,32 @@ def test_repeated_gains_are_answered_without_simulating_again(paper, monkeypatch
     assert first[0] != first[1]
 
 
+def test_new_points_are_simulated_longest_first_as_their_neighbours_predict(paper,
+                                                                          monkeypatch):
+    model = paper.with_overrides({"scenario.T": 0.5})
+    order: list[list[float]] = []
+    real = sim.simulate_batch
+
+    def recording(m, overrides, **kw):
+        order.append([row["controller.H1"] for row in overrides])
+        return real(m, overrides, **kw)
+
+    monkeypatch.setattr(sim, "simulate_batch", recording)
+    f = study.objective_batch(model, workers=1)
+    pts = np.array([[5.0, 300.0], [480.0, 300.0]])
+    first = exoarm.simulate_batch(model, [{"controller.H1": h1, "controller.H2": h2}
+                                          for h1, h2 in pts])
+    assert first.nfev[1] > first.nfev[0]  # the high force gain takes more evaluations
+    f(pts)
+    assert order == [[5.0, 480.0]]  # nothing known yet: in the order given
+    near = np.array([[10.0, 290.0], [470.0, 310.0], [12.0, 305.0]])
+    values = f(near)
+    assert order[1] == [470.0, 10.0, 12.0]  # the neighbour of the long run first
+    direct = exoarm.simulate_batch(model, [{"controller.H1": h1, "controller.H2": h2}
+                                           for h1, h2 in near])
+    np.testing.assert_array_equal(values, direct.rms_eF[:, 3])
+
+
 def test_the_short_study_runs_the_other_optimizers_under_the_first_reading_only(monkeypatch):
     calls = []
 

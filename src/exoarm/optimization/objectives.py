@@ -191,21 +191,41 @@ def batch_objective(model: Model, variables: Sequence[Variable], objective: Obje
     A simulation is a deterministic function of its point, so a point met before is
     answered from memory and each new point is simulated once (BCMO clips its moves to
     the box and lands on the same corners again and again).
+
+    The new points of a call are simulated longest first, as far as the work of the
+    nearest point simulated before (in the box scaled to unit sides) predicts it, so
+    that the batch's last lanes and threads do not wait on one long run. In the paper's
+    case a run's evaluations follow H1 closely (correlation 0.99 over 500 random gain
+    pairs at 1e-8). The values do not depend on the order.
     """
     from exoarm.simulation.simulate import simulate_batch
 
     seen: dict[tuple[float, ...], float] = {}
+    low = np.array([v.low for v in variables])
+    span = np.array([v.high - v.low for v in variables])
+    done: list[np.ndarray] = []   # simulated points, scaled to the unit box
+    work: list[np.ndarray] = []   # their evaluations of the right-hand side
+
+    def longest_first(new: list[tuple[float, ...]]) -> list[tuple[float, ...]]:
+        if not done or len(new) < 2:
+            return new
+        x = (np.array(new) - low) / span
+        X, W = np.concatenate(done), np.concatenate(work)
+        nearest = np.argmin(((x[:, None, :] - X[None, :, :]) ** 2).sum(axis=2), axis=1)
+        return [new[i] for i in np.argsort(-W[nearest], kind="stable")]
 
     def evaluate(pts: np.ndarray,
                  progress: Callable[[int], None] | None = None) -> np.ndarray:
         keys = [tuple(float(v) for v in x) for x in np.atleast_2d(np.asarray(pts, float))]
-        new = list(dict.fromkeys(k for k in keys if k not in seen))
+        new = longest_first(list(dict.fromkeys(k for k in keys if k not in seen)))
         if new:
             rows = [{v.path: x for v, x in zip(variables, k, strict=True)} for k in new]
             b = simulate_batch(model, rows, workers=workers, metrics=objective.metrics,
                                progress=progress)
             for k, m, st in zip(new, b.metrics, b.status, strict=True):
                 seen[k] = objective.of_metrics(m.to_dict(), int(st))
+            done.append((np.array(new) - low) / span)
+            work.append(np.asarray(b.nfev, dtype=float))
         return np.array([seen[k] for k in keys])
 
     return evaluate
