@@ -30,6 +30,19 @@ def test_require_names_the_field_and_the_size():
                                               "would need 1.0 EiB of memory")
 
 
+def test_only_requests_over_16_mib_ask_the_system(monkeypatch):
+    import exoarm.resources as res
+
+    asked = []
+    monkeypatch.setattr(res, "available_bytes", lambda: asked.append(1) or 30 * 2**20)
+    require(16 * 2**20, "sixteen")
+    assert asked == []
+    with pytest.raises(exoarm.ModelError, match="^twenty would need 20.0 MiB of memory; "
+                                                "this machine has 30.0 MiB available$"):
+        require(20 * 2**20, "twenty")
+    assert asked == [1]
+
+
 def test_a_huge_scenario_is_refused_before_allocating(paper, monkeypatch):
     def no_alloc(*a, **k):
         raise AssertionError("allocated")

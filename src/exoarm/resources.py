@@ -52,10 +52,16 @@ def size_text(nbytes: float) -> str:
     return f"{value:.0f} {units[k]}" if k == 0 else f"{value:.1f} {units[k]}"
 
 
+SMALL = 16 * 1024 * 1024  # bytes that :func:`require` passes without asking the system
+
+
 def require(nbytes: float, what: str, *, fraction: float = 0.5) -> None:
     """Raise a one-line :class:`ModelError` if ``nbytes`` is more than ``fraction`` of
     the memory available; ``what`` names the fields and the count ("scenario.T /
-    solver.dt: 1e+15 output samples")."""
+    solver.dt: 1e+15 output samples"). Up to 16 MiB passes unread: any machine that runs
+    exoarm has that, and reading the system's figure costs tens of microseconds."""
+    if nbytes <= SMALL:
+        return
     have = available_bytes()
     if nbytes > fraction * have:
         raise ModelError(f"{what} would need {size_text(nbytes)} of memory; this machine "

@@ -68,6 +68,11 @@ def _single(sys: Choice, *codes: float) -> Choice:
 
 def inertia_angles(n: int) -> np.ndarray:
     """The seeded joint angles (rad) where M(q) must be positive definite, besides the
-    initial ones: 32 uniform in [-pi, pi]^n."""
+    initial ones: 32 uniform in [-pi, pi]^n (a fresh copy)."""
+    return _inertia_angles(n).copy()
+
+
+@functools.lru_cache(maxsize=16)
+def _inertia_angles(n: int) -> np.ndarray:
     rng = np.random.default_rng(INERTIA_SEED)
     return np.array([rng.uniform(-np.pi, np.pi, n) for _ in range(INERTIA_SAMPLES)])

@@ -19,6 +19,7 @@ from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numba
+import numpy as np
 from numba.core.caching import NullCache
 from numba.core.compiler_lock import global_compiler_lock
 from numba.core.errors import TypingError
@@ -135,7 +136,7 @@ def _without_loop_vectorizer() -> Iterator[None]:
             numba.core.config.LOOP_VECTORIZE = before
 
 
-def prepare(dispatcher: Any, args: tuple, what: str) -> float:
+def prepare(dispatcher: Any, args: tuple, what: str, sig: tuple | None = None) -> float:
     """Compile (or load) ``dispatcher`` for ``args``; returns the seconds it took.
 
     Parameters
@@ -146,8 +147,10 @@ def prepare(dispatcher: Any, args: tuple, what: str) -> float:
         The arguments it will be called with.
     what : str
         Which kernel, for the notice (``"single run"``, ``"batch"``, ...).
+    sig : tuple, optional
+        Numba's types of ``args``, if the caller has them.
     """
-    sig = tuple(numba.typeof(a) for a in args)
+    sig = tuple(numba.typeof(a) for a in args) if sig is None else sig
     t0 = time.perf_counter()
     if sig in dispatcher.overloads:
         return time.perf_counter() - t0
@@ -204,6 +207,25 @@ def ready(dispatcher: Any, args: tuple) -> bool:
     return _ready(dispatcher, tuple(numba.typeof(a) for a in args))
 
 
+def _cheap_key(args: tuple) -> tuple:
+    """What Numba's types of ``args`` depend on, read without Numba's ``typeof`` (a few
+    microseconds an array, a fifth of a short run's Python time): of an array its
+    dtype, dimensions, layout, writability and alignment, of anything else (a float, a
+    bool, a Choice) its type and value."""
+    out = []
+    for a in args:
+        if type(a) is np.ndarray:
+            f = a.flags
+            out.append((a.dtype.str, a.ndim, f.c_contiguous, f.f_contiguous, f.writeable,
+                        f.aligned))
+        else:
+            out.append((type(a), a))
+    return tuple(out)
+
+
+_PREPARED: set[tuple] = set()  # (dispatcher, _cheap_key) of kernels loaded in this process
+
+
 def prepare_any(dispatcher: Any, candidates: Sequence[tuple[tuple, str]]) -> tuple:
     """Compile ``dispatcher`` for the first of ``candidates`` ((args, what), vector
     modes first) that compiles, and return those args.
@@ -218,13 +240,17 @@ def prepare_any(dispatcher: Any, candidates: Sequence[tuple[tuple, str]]) -> tup
     sys_ = candidates[0][0][0]
     said = False  # the notice comes once a later candidate compiles, naming it: an error
     for args, what in candidates:  # in every mode is not a question of vectors
-        key = (sys_, dispatcher, tuple(numba.typeof(a) for a in args))
+        cheap = (dispatcher, _cheap_key(args))
+        if cheap in _PREPARED:
+            return args
+        sig = tuple(numba.typeof(a) for a in args)
+        key = (sys_, dispatcher, sig)
         if key in _SCALAR_ONLY:
             why = why or _SCALAR_ONLY[key]
             said = True  # a combination met before was reported then
             continue
         try:
-            prepare(dispatcher, args, what)
+            prepare(dispatcher, args, what, sig)
         except TypingError as exc:
             _SCALAR_ONLY[key] = _first_line(exc)
             why = why or _SCALAR_ONLY[key]
@@ -232,5 +258,7 @@ def prepare_any(dispatcher: Any, candidates: Sequence[tuple[tuple, str]]) -> tup
         if why and not said and not quiet:
             print(f"exoarm: not for 4-lane vectors: {_user_parts(sys_)} ({why}); running "
                   f"{what} kernels instead (see exoarm.vec)", file=sys.stderr, flush=True)
+        if sig in dispatcher.overloads:
+            _PREPARED.add(cheap)
         return args
     raise ModelError(f"{_user_parts(sys_)}: does not compile: {why}")
