@@ -110,3 +110,20 @@ def test_prepare_remembers_each_compilation_under_its_kind(tmp_path, monkeypatch
     known = compiled._known()
     assert set(known) == {"toy", "toy" + compiled._LATER}
     assert all(seconds > 0 for seconds in known.values())
+
+
+def test_the_cheap_key_of_arguments_tells_apart_what_numba_types_apart():
+    base = np.zeros((3, 4))
+    readonly = np.zeros((3, 4))
+    readonly.setflags(write=False)
+    unaligned = np.frombuffer(bytearray(8 * 12 + 1), dtype=np.float64, count=12,
+                              offset=1).reshape(3, 4)
+    values = [base, np.zeros((5, 2)), np.asfortranarray(base), base[:, ::2], readonly,
+              unaligned, np.zeros(12), np.zeros((3, 4), dtype=np.int64),
+              np.zeros((3, 4), dtype=np.float32), 0.0, 1.5, True, 3]
+    for a in values:
+        for b in values:
+            same_type = numba.typeof(a) == numba.typeof(b)
+            same_key = compiled._cheap_key((a,)) == compiled._cheap_key((b,))
+            assert same_key <= same_type, (numba.typeof(a), numba.typeof(b))
+    assert compiled._cheap_key((base,)) == compiled._cheap_key((np.ones((7, 9)),))
