@@ -58,8 +58,9 @@ SMALL = 16 * 1024 * 1024  # bytes that :func:`require` passes without asking the
 def require(nbytes: float, what: str, *, fraction: float = 0.5) -> None:
     """Raise a one-line :class:`ModelError` if ``nbytes`` is more than ``fraction`` of
     the memory available; ``what`` names the fields and the count ("scenario.T /
-    solver.dt: 1e+15 output samples"). Up to 16 MiB passes unread: any machine that runs
-    exoarm has that, and reading the system's figure costs tens of microseconds."""
+    solver.dt: 1e+15 output samples"). Up to 16 MiB passes unread: a machine that runs
+    exoarm has far more than 16 MiB / ``fraction`` free, and reading the system's
+    figure costs tens of microseconds a call."""
     if nbytes <= SMALL:
         return
     have = available_bytes()

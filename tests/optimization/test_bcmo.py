@@ -80,16 +80,16 @@ def test_batches_are_np_then_one_plus_np_minus_one():
     assert sizes == [6, 1, 5, 1, 5] and r.nfev == 18
 
 
-def _trials_kept(f, bounds, np_, generations, seed):
+def _trials_that_became_best(f, bounds, np_, generations, seed):
     """How many trial points became the rank-1 member, by a plain ask/tell loop."""
-    opt, kept = BCMO(bounds, np_=np_, generations=generations, seed=seed), 0
+    opt, best = BCMO(bounds, np_=np_, generations=generations, seed=seed), 0
     while not opt.done:
         trial = opt.phase == "trial"
         pts = opt.ask()
         vals = [f(x) for x in pts]
-        kept += trial and vals[0] < opt.F[0]
+        best += trial and vals[0] < opt.F[0]
         opt.tell(vals)
-    return kept
+    return best
 
 
 @pytest.mark.parametrize(("f", "centre"), [(sphere, 0.0), (rastrigin, 3.0)])
@@ -97,9 +97,9 @@ def test_evaluating_the_motions_ahead_changes_nothing_but_the_batches(f, centre)
     # sphere about the box centre: trial points (built around the centre) often become
     # rank 1, so the motions are asked again; rastrigin off-centre: they seldom do
     bounds = [(centre - 5.0, centre + 5.0)] * 3
-    kept = _trials_kept(f, bounds, 8, 12, 4)
+    became_best = _trials_that_became_best(f, bounds, 8, 12, 4)
     if f is sphere:
-        assert kept >= 1
+        assert became_best >= 1
     calls = []
 
     def batch(pts):
@@ -107,8 +107,9 @@ def test_evaluating_the_motions_ahead_changes_nothing_but_the_batches(f, centre)
         return np.array([f(x) for x in pts])
 
     a = run(BCMO(bounds, np_=8, generations=12, seed=4), batch)
-    assert calls[0] == 8 and calls.count(8) == 12 + 1 and len(calls) == 1 + 12 + kept
-    assert calls.count(7) == kept  # a kept trial: its motions asked again
+    # a trial that became the best: its motions (which move towards it) asked again
+    assert calls[0] == 8 and calls.count(8) == 12 + 1
+    assert len(calls) == 1 + 12 + became_best and calls.count(7) == became_best
     b = run(BCMO(bounds, np_=8, generations=12, seed=4), batch, ahead=False)
     np.testing.assert_array_equal(a.X, b.X)
     np.testing.assert_array_equal(a.F, b.F)
@@ -116,10 +117,10 @@ def test_evaluating_the_motions_ahead_changes_nothing_but_the_batches(f, centre)
     assert a.nfev == b.nfev == 8 * 13
 
 
-def test_motions_if_kept_needs_a_pending_trial():
+def test_motions_if_not_better_needs_a_pending_trial():
     opt = BCMO([(0.0, 1.0)], np_=4, generations=1)
     with pytest.raises(RuntimeError, match="pending trial"):
-        opt.motions_if_kept()
+        opt.motions_if_not_better()
 
 
 def test_misuse_is_reported():

@@ -120,10 +120,15 @@ def test_the_cheap_key_of_arguments_tells_apart_what_numba_types_apart():
                               offset=1).reshape(3, 4)
     values = [base, np.zeros((5, 2)), np.asfortranarray(base), base[:, ::2], readonly,
               unaligned, np.zeros(12), np.zeros((3, 4), dtype=np.int64),
-              np.zeros((3, 4), dtype=np.float32), 0.0, 1.5, True, 3]
+              np.zeros((3, 4), dtype=np.float32), np.zeros((3, 4), dtype=np.complex128),
+              np.zeros(()), np.zeros(3, dtype=[("a", "<f8"), ("b", "<i8")]),
+              np.zeros(3, dtype=[("x", "<f8"), ("y", "<f8")]), 0.0, 1.5, True, 3]
     for a in values:
         for b in values:
             same_type = numba.typeof(a) == numba.typeof(b)
             same_key = compiled._cheap_key((a,)) == compiled._cheap_key((b,))
             assert same_key <= same_type, (numba.typeof(a), numba.typeof(b))
     assert compiled._cheap_key((base,)) == compiled._cheap_key((np.ones((7, 9)),))
+    # what the key cannot vouch for goes to Numba's typeof
+    assert compiled._cheap_key((base, base.view(np.matrix))) is None
+    assert compiled._cheap_key((np.float64(1.0),)) is None

@@ -15,7 +15,7 @@ interrupted run replays exactly.
 The motions depend on the trial point's value only through whether it becomes the
 rank-1 member, which it seldom does (it is built around the centre of the box), so
 :func:`run` evaluates each trial point in one batch with the motions that follow if it
-does not (:meth:`BCMO.motions_if_kept`), and asks for the motions again only if it
+does not (:meth:`BCMO.motions_if_not_better`), and asks for the motions again only if it
 does: the same points and values as one request after the other, in one batch instead
 of two.
 """
@@ -113,7 +113,7 @@ class BCMO:
         ``"trial"`` (the trial point) or ``"motion"`` (the NP - 1 motions)."""
         return self._phase
 
-    def motions_if_kept(self) -> np.ndarray:
+    def motions_if_not_better(self) -> np.ndarray:
         """The NP - 1 motions that follow the pending trial point if it does not become
         the rank-1 member, shape (NP - 1, d); the optimizer's state is unchanged.
 
@@ -122,7 +122,7 @@ class BCMO:
         points (the motions draw the same random numbers whatever the trial's value).
         """
         if self._phase != "trial" or self._pending is None:
-            raise RuntimeError("motions_if_kept() needs a pending trial point")
+            raise RuntimeError("motions_if_not_better() needs a pending trial point")
         return self._motions(copy.deepcopy(self.rng), self.X[0].copy())
 
     def _motions(self, rng: np.random.Generator, xio: np.ndarray) -> np.ndarray:
@@ -199,7 +199,7 @@ def run(optimizer: BCMO, evaluate: Callable[[np.ndarray], np.ndarray], *,
     """Drive an ask/tell BCMO to the end; ``evaluate`` maps (k, d) points to k values.
 
     With ``ahead`` (the default), each trial point goes to ``evaluate`` in one batch with
-    :meth:`BCMO.motions_if_kept`; if the trial becomes the rank-1 member, the motions
+    :meth:`BCMO.motions_if_not_better`; if the trial becomes the rank-1 member, the motions
     it changes are evaluated in a second call. The result is the same either way (the
     points, their values and their order); ``ahead=False`` makes one call per request.
     """
@@ -218,7 +218,7 @@ def run(optimizer: BCMO, evaluate: Callable[[np.ndarray], np.ndarray], *,
         if not (ahead and optimizer.phase == "trial"):
             tell(pts, values(pts))
             continue
-        guess = optimizer.motions_if_kept()
+        guess = optimizer.motions_if_not_better()
         both = values(np.vstack([pts, guess]))
         if both.shape[0] != len(pts) + len(guess):
             raise ValueError(f"expected {len(pts) + len(guess)} values, got {both.shape[0]}")

@@ -209,10 +209,12 @@ def batch_objective(model: Model, variables: Sequence[Variable], objective: Obje
     def longest_first(new: list[tuple[float, ...]]) -> list[tuple[float, ...]]:
         if not done or len(new) < 2:
             return new
+        from scipy.spatial import cKDTree  # a study's rounds: thousands against 54,000
+
         x = (np.array(new) - low) / span
-        X, W = np.concatenate(done), np.concatenate(work)
-        nearest = np.argmin(((x[:, None, :] - X[None, :, :]) ** 2).sum(axis=2), axis=1)
-        return [new[i] for i in np.argsort(-W[nearest], kind="stable")]
+        nearest = cKDTree(np.concatenate(done)).query(x)[1]
+        guess = np.concatenate(work)[nearest]
+        return [new[i] for i in np.argsort(-guess, kind="stable")]
 
     def evaluate(pts: np.ndarray,
                  progress: Callable[[int], None] | None = None) -> np.ndarray:

@@ -28,7 +28,9 @@ from exoarm._blas import defer_blas_check
 from exoarm._compile_speed import install as faster_typing
 from exoarm._jit import CACHE_DIR
 from exoarm._linkonly import linking_only
+from exoarm._simd import VECTOR
 from exoarm.errors import ModelError
+from exoarm.physics.dispatch import Choice
 from exoarm.progress import discount
 
 # Seconds each kind of compilation takes, first in its process, on the 2-core machine
@@ -207,19 +209,26 @@ def ready(dispatcher: Any, args: tuple) -> bool:
     return _ready(dispatcher, tuple(numba.typeof(a) for a in args))
 
 
-def _cheap_key(args: tuple) -> tuple:
+_SIMPLE = (float, int, bool, str)
+_KEYED = (Choice, type(VECTOR))  # Numba's type of one follows from its type and value
+
+
+def _cheap_key(args: tuple) -> tuple | None:
     """What Numba's types of ``args`` depend on, read without Numba's ``typeof`` (a few
-    microseconds an array, a fifth of a short run's Python time): of an array its
-    dtype, dimensions, layout, writability and alignment, of anything else (a float, a
-    bool, a Choice) its type and value."""
+    microseconds an array, a fifth of a short run's Python time): of a NumPy array its
+    dtype, dimensions, layout, writability and alignment, of a float, int, bool or
+    string, or an object its type alone defines (a Choice, the lane marker), its type
+    and value. None for anything else (an array subclass, say): ask ``typeof``."""
     out = []
     for a in args:
         if type(a) is np.ndarray:
             f = a.flags
-            out.append((a.dtype.str, a.ndim, f.c_contiguous, f.f_contiguous, f.writeable,
+            out.append((a.dtype, a.ndim, f.c_contiguous, f.f_contiguous, f.writeable,
                         f.aligned))
-        else:
+        elif type(a) in _SIMPLE or type(a) in _KEYED:
             out.append((type(a), a))
+        else:
+            return None
     return tuple(out)
 
 
@@ -241,7 +250,7 @@ def prepare_any(dispatcher: Any, candidates: Sequence[tuple[tuple, str]]) -> tup
     said = False  # the notice comes once a later candidate compiles, naming it: an error
     for args, what in candidates:  # in every mode is not a question of vectors
         cheap = (dispatcher, _cheap_key(args))
-        if cheap in _PREPARED:
+        if cheap[1] is not None and cheap in _PREPARED:
             return args
         sig = tuple(numba.typeof(a) for a in args)
         key = (sys_, dispatcher, sig)
@@ -258,7 +267,7 @@ def prepare_any(dispatcher: Any, candidates: Sequence[tuple[tuple, str]]) -> tup
         if why and not said and not quiet:
             print(f"exoarm: not for 4-lane vectors: {_user_parts(sys_)} ({why}); running "
                   f"{what} kernels instead (see exoarm.vec)", file=sys.stderr, flush=True)
-        if sig in dispatcher.overloads:
+        if cheap[1] is not None and sig in dispatcher.overloads:
             _PREPARED.add(cheap)
         return args
     raise ModelError(f"{_user_parts(sys_)}: does not compile: {why}")
