@@ -104,8 +104,9 @@ class BCMO:
     def _clip(self, x: np.ndarray) -> np.ndarray:
         return np.clip(x, self.lb, self.ub)
 
-    def _sign(self, rng: np.random.Generator | None = None) -> float:
-        return 1.0 if (rng or self.rng).random() < 0.5 else -1.0
+    @staticmethod
+    def _sign(rng: np.random.Generator) -> float:
+        return 1.0 if rng.random() < 0.5 else -1.0
 
     @property
     def phase(self) -> str:
@@ -153,8 +154,8 @@ class BCMO:
             X, NP = self.X, self.NP
             k1 = int(self.rng.integers(2, NP + 1))      # rank 2..NP
             k2 = int(self.rng.integers(2, k1 + 1))      # rank 2..k1
-            kvt = self._sign() * self.rng.random(self.d)
-            kvr = self._sign() * self.rng.random(self.d)
+            kvt = self._sign(self.rng) * self.rng.random(self.d)
+            kvr = self._sign(self.rng) * self.rng.random(self.d)
             vt = kvt * (X[k2 - 1] - X[k1 - 1])
             vr = kvr * (X[0] - X[k2 - 1])
             u = self._clip(0.5 * (self.lb + self.ub) + vt + vr)

@@ -206,27 +206,29 @@ def batch_objective(model: Model, variables: Sequence[Variable], objective: Obje
     done: list[np.ndarray] = []   # simulated points, scaled to the unit box
     work: list[np.ndarray] = []   # their evaluations of the right-hand side
 
-    def longest_first(new: list[tuple[float, ...]]) -> list[tuple[float, ...]]:
-        if not done or len(new) < 2:
-            return new
+    def longest_first(x: np.ndarray) -> np.ndarray:
+        """The order of the new points x (scaled) by the predicted work, longest first."""
+        if not done or len(x) < 2:
+            return np.arange(len(x))
         from scipy.spatial import cKDTree  # a study's rounds: thousands against 54,000
 
-        x = (np.array(new) - low) / span
         nearest = cKDTree(np.concatenate(done)).query(x)[1]
-        guess = np.concatenate(work)[nearest]
-        return [new[i] for i in np.argsort(-guess, kind="stable")]
+        return np.argsort(-np.concatenate(work)[nearest], kind="stable")
 
     def evaluate(pts: np.ndarray,
                  progress: Callable[[int], None] | None = None) -> np.ndarray:
         keys = [tuple(float(v) for v in x) for x in np.atleast_2d(np.asarray(pts, float))]
-        new = longest_first(list(dict.fromkeys(k for k in keys if k not in seen)))
+        new = list(dict.fromkeys(k for k in keys if k not in seen))
         if new:
+            scaled = (np.array(new) - low) / span
+            order = longest_first(scaled)
+            new, scaled = [new[i] for i in order], scaled[order]
             rows = [{v.path: x for v, x in zip(variables, k, strict=True)} for k in new]
             b = simulate_batch(model, rows, workers=workers, metrics=objective.metrics,
                                progress=progress)
             for k, m, st in zip(new, b.metrics, b.status, strict=True):
                 seen[k] = objective.of_metrics(m.to_dict(), int(st))
-            done.append((np.array(new) - low) / span)
+            done.append(scaled)
             work.append(np.asarray(b.nfev, dtype=float))
         return np.array([seen[k] for k in keys])
 
