@@ -71,14 +71,14 @@ from exoarm.layout import (
 from exoarm.physics.structure import n_state
 from exoarm.simulation import step_control as SC
 from exoarm.simulation.rk import NV, V_ERR, V_H, V_OK, V_STAGE2, V_T0, V_TNEW, attempt
-from exoarm.simulation.sampling import NG, emit, emit_start, grid_size, grid_time
+from exoarm.simulation.sampling import NG, emit, emit_start, flush, grid_size, grid_time
 from exoarm.simulation.systems import control_tick, never_ticks, rhs, start_check
 from exoarm.simulation.tableau import method_constants
 
 # per-lane numbers (columns of the ``LS`` array)
-ROW, T, T1, ABSH, HMAX, DONE, NOFAILED, RETRY, STEPS, STAGE, SUB_LEFT, HFIX, TARGET, TICK = \
-    range(14)
-NLS = 14
+ROW, T, T1, ABSH, HMAX, DONE, NOFAILED, RETRY, STEPS, STAGE, SUB_LEFT, HFIX, TARGET, TICK, \
+    WAITING = range(15)
+NLS = 15
 NK = MAX_STAGES + 1
 # per-lane numbers of a sampled loop (rows of ``DS``): the last encoder readings, the
 # measured state, the last command (U, u_C, law rate per joint), then the delay line,
@@ -214,6 +214,7 @@ def _start_row(sys, P: np.ndarray, b: int, l: int, PL: np.ndarray, LS: np.ndarra
     for j in range(MAX_JOINTS):
         p[HOLD_U + j], p[HOLD_UC + j], p[HOLD_RATE + j] = 0.0, 0.0, 0.0
     LS[l, TICK] = 0.0
+    LS[l, WAITING] = 0.0
     for s in range(SIZE):
         lset(PL, s, l, p[s])
     ny = y1.shape[0]
@@ -316,7 +317,8 @@ def run_rows(sys, z, zs, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.n
              cnt: np.ndarray, info: np.ndarray, status: np.ndarray, counter: np.ndarray,
              Q: np.ndarray) -> None:
     """One thread's share of the rows of P, taken from ``counter``, in lanes(z) lanes;
-    output samples are evaluated lanes(zs) at a time.
+    output samples are evaluated lanes(zs) at a time, each lane's (run's) own, in a group
+    per lane that fills over several steps.
 
     Parameters
     ----------
@@ -343,8 +345,8 @@ def run_rows(sys, z, zs, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.n
           np.zeros((nl, DS_RING + ring * DS_ENTRY)),
           slots(z, SIZE), slots(z, W_SIZE), slots(z, ny), slots(z, ny), slots(z, ny),
           stage_slots(z, NK, ny), slots(z, NV), np.zeros((nl, NLS)), np.zeros(W_SIZE),
-          np.zeros(ny), np.zeros(ny), slots(zs, W_SIZE), slots(zs, ny), slots(zs, MAX_STATE),
-          slots(zs, NG))
+          np.zeros(ny), np.zeros(ny), slots(zs, W_SIZE), stage_slots(zs, nl, ny),
+          slots(zs, MAX_STATE), stage_slots(zs, nl, NG))
 
 
 @jit_call
@@ -361,7 +363,7 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
     ny = y1.shape[0]
     busy = 0
     for l in range(nl):
-        if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, acc, cnt,
+        if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY[l], SDY, G[l], acc, cnt,
                    info, status, store, Yout, Q, counter, DS):
             busy += 1
     if busy == 0:
@@ -424,9 +426,11 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
                     info[b, 0], info[b, 1] = tnew, float(bad)
                     ended = BLOWUP
                 else:
-                    cnt[b, CNT_NEXT] = emit(sys, l, t, h, tnew, Y, K, Ynew, p, SW, SY, SDY,
-                                            G, LS[l, STAGE] != 0.0, acc[b],
-                                            cnt[b, CNT_NEXT], store, Yout[b if store else 0])
+                    cnt[b, CNT_NEXT], waiting = emit(
+                        sys, l, t, h, tnew, Y, K, Ynew, p, SW, SY[l], SDY, G[l],
+                        LS[l, STAGE] != 0.0, acc[b], cnt[b, CNT_NEXT], int(LS[l, WAITING]),
+                        done, store, Yout[b if store else 0])
+                    LS[l, WAITING] = waiting
                     if adaptive:
                         if LS[l, NOFAILED] != 0.0:
                             LS[l, ABSH] = SC.grown_step(absh, err, p[RTOL], pw)
@@ -460,9 +464,12 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
                                 lset(K[0], i, l, k1[i])
             if ended < 0:
                 continue
+            # the samples of a failed run up to its failure
+            flush(sys, G[l], int(LS[l, WAITING]), p, SW, SY[l], SDY, LS[l, STAGE] != 0.0,
+                  acc[b], store, Yout[b if store else 0])
             status[b] = ended
             busy -= 1
-            if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY, SDY, G, acc,
+            if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY[l], SDY, G[l], acc,
                        cnt, info, status, store, Yout, Q, counter, DS):
                 busy += 1
             elif busy > 0:

@@ -1,13 +1,16 @@
 """The output grid: where a step's outputs are sampled, and how, up to 4 at a time.
 
 After every accepted step the driver hands its grid times in ``(t, t_new]`` (and, with
-``solver.refine``, ode45's own output points) to :func:`emit`, which evaluates the
-system's outputs at up to 4 of them at once: the states by the method's dense output
-(:func:`~exoarm.simulation.rk.dense_weights`), or the step's own end state where the time
-is the step's end; the outputs by the system with the parameters of the one run and the
-workspace's lanes as the 4 instants. The metrics are summed sample by sample in time
-order (:func:`exoarm.simulation.systems.record`), so the numbers do not depend on how the
-samples were grouped, and the states are stored only for a run that keeps them.
+``solver.refine``, ode45's own output points) to :func:`emit`. Each instant's state comes
+from the method's dense output (:func:`~exoarm.simulation.rk.dense_weights`), or is the
+step's own end state where the time is the step's end, and waits in its lane's group
+(``G``, ``SY``) until the group holds 4 instants, possibly of several steps: then the
+system evaluates the outputs of all 4 at once, with the parameters of the one run and
+the group's lanes as the 4 instants (:func:`flush`). A run's last group, and every group
+of a sampled loop (whose held command changes at each tick), is evaluated at the end
+of the step that fills it in part. The metrics are summed sample by sample in time
+order (:func:`exoarm.simulation.systems.record`), so the numbers do not depend on how
+the samples were grouped, and the states are stored only for a run that keeps them.
 """
 
 from __future__ import annotations
@@ -32,9 +35,10 @@ from exoarm.simulation.systems import observe, record
 from exoarm.simulation.tableau import method_constants
 
 # rows of the group array: time (s), theta of the dense output, 1.0 at the step's end,
-# 1.0 for one of ode45's own output points (else a grid sample), the grid index
-G_TIME, G_THETA, G_END, G_REFINED, G_INDEX = 0, 1, 2, 3, 4
-NG = 5
+# 1.0 for one of ode45's own output points (else a grid sample), the grid index, 1.0 for
+# an instant of the step being sampled (its state not yet interpolated)
+G_TIME, G_THETA, G_END, G_REFINED, G_INDEX, G_FRESH = 0, 1, 2, 3, 4, 5
+NG = 6
 
 
 @jit
@@ -51,28 +55,43 @@ def grid_time(p: np.ndarray, k: int, N: int) -> float:
 
 
 @jit
-def _group(sys, G: np.ndarray, count: int, l: int, h: float, Y: np.ndarray, K: np.ndarray,
-           Ynew: np.ndarray, p: np.ndarray, SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray,
-           stage2: bool, acc: np.ndarray, store: bool, Yout: np.ndarray) -> None:
-    """Outputs of lane l's run at the ``count`` instants in G, into the sums in time
-    order (and the grid samples' states into Yout, if ``store``, followed in a sampled
-    loop by the command held there: U, u_C and the law's rate per joint)."""
+def _interpolate(sys, G: np.ndarray, l: int, h: float, Y: np.ndarray, K: np.ndarray,
+                 Ynew: np.ndarray, SY: np.ndarray) -> None:
+    """The states of the group's fresh instants (``G_FRESH``) of lane l's step of size h
+    (s) from Y into SY; the other lanes of SY keep theirs."""
     dense = method_constants(sys)[3]
-    width = lanes(ld(G, 0))
-    for m in range(count, width):  # fill unused lanes with the last instant, ignored
-        for r in range(NG):
-            lset(G, r, m, lget(G, r, count - 1))
+    fresh = ld(G, G_FRESH) != 0.0
     at_end = ld(G, G_END) != 0.0
     ny = SY.shape[0]
     if dense:
         b = dense_weights(sys, ld(G, G_THETA))
         for i in range(ny):
             interpolated = lget(Y, i, l) + h * dense_sum(sys, b, K, i, l)
-            st(SY, i, select(at_end, lget(Ynew, i, l), interpolated))
+            st(SY, i, select(fresh, select(at_end, lget(Ynew, i, l), interpolated),
+                             ld(SY, i)))
     else:  # without a continuous extension (fixed steps only, no refine points) every
         # output time is a step's end
         for i in range(ny):
-            st(SY, i, lget(Ynew, i, l))
+            st(SY, i, select(fresh, lget(Ynew, i, l), ld(SY, i)))
+    st(G, G_FRESH, 0.0)
+
+
+@jit
+def flush(sys, G: np.ndarray, count: int, p: np.ndarray, SW: np.ndarray, SY: np.ndarray,
+          SDY: np.ndarray, stage2: bool, acc: np.ndarray, store: bool,
+          Yout: np.ndarray) -> None:
+    """Outputs of a run at the ``count`` waiting instants of its group (G, SY), into the
+    sums in time order (and the grid samples' states into Yout, if ``store``, followed
+    in a sampled loop by the command held there: U, u_C and the law's rate per joint)."""
+    if count == 0:
+        return
+    width = lanes(ld(G, 0))
+    ny = SY.shape[0]
+    for m in range(count, width):  # fill unused lanes with the last instant, ignored
+        for r in range(NG):
+            lset(G, r, m, lget(G, r, count - 1))
+        for i in range(ny):
+            lset(SY, i, m, lget(SY, i, count - 1))
     observe(sys, ld(G, G_TIME), SY, p, SW, SDY, stage2)
     for m in range(count):
         refined = lget(G, G_REFINED, m) != 0.0
@@ -97,38 +116,50 @@ def _put(G: np.ndarray, m: int, t: float, theta: float, end: bool, refined: bool
     lset(G, G_END, m, 1.0 if end else 0.0)
     lset(G, G_REFINED, m, 1.0 if refined else 0.0)
     lset(G, G_INDEX, m, float(k))
+    lset(G, G_FRESH, m, 1.0)
 
 
 @jit
 def emit(sys, l: int, t: float, h: float, tnew: float, Y: np.ndarray, K: np.ndarray,
          Ynew: np.ndarray, p: np.ndarray, SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray,
-         G: np.ndarray, stage2: bool, acc: np.ndarray, cnt_next: int, store: bool,
-         Yout: np.ndarray) -> int:
+         G: np.ndarray, stage2: bool, acc: np.ndarray, cnt_next: int, waiting: int,
+         last: bool, store: bool, Yout: np.ndarray) -> tuple[int, int]:
     """Sample lane l's step from t to tnew (s), step h: the grid times from index
-    ``cnt_next`` up to tnew, then ``solver.refine`` points of the step, up to 4 at a
-    time. Returns the next grid index."""
+    ``cnt_next`` up to tnew, then ``solver.refine`` points of the step, into the lane's
+    group (G, SY) after the ``waiting`` instants already there; each full group is
+    evaluated (:func:`flush`), and the rest too if ``last`` or in a sampled loop.
+    Returns the next grid index and the number of instants left waiting."""
     width = lanes(ld(G, 0))
     N = grid_size(p)
     tol = 1e-12 * max(1.0, abs(tnew))
     refine = int(p[REFINE])
     k, r = cnt_next, 1
+    m = waiting
     while True:
-        m = 0
+        fresh = 0
         while m < width:
             if k <= N and grid_time(p, k, N) <= tnew + tol:  # the grid first
                 tk = grid_time(p, k, N)
                 _put(G, m, tk, (tk - t) / h, abs(tk - tnew) <= tol, False, k)
                 k += 1
             elif r <= refine:  # then ode45's own points of the step
-                last = r == refine
-                _put(G, m, tnew if last else t + h * r / refine, r / refine, last, True, -1)
+                end = r == refine
+                _put(G, m, tnew if end else t + h * r / refine, r / refine, end, True, -1)
                 r += 1
             else:
                 break
             m += 1
-        if m == 0:
-            return k
-        _group(sys, G, m, l, h, Y, K, Ynew, p, SW, SY, SDY, stage2, acc, store, Yout)
+            fresh += 1
+        if fresh > 0:
+            _interpolate(sys, G, l, h, Y, K, Ynew, SY)
+        if m < width:
+            break
+        flush(sys, G, m, p, SW, SY, SDY, stage2, acc, store, Yout)
+        m = 0
+    if last or p[DISCRETE] != 0.0:
+        flush(sys, G, m, p, SW, SY, SDY, stage2, acc, store, Yout)
+        m = 0
+    return k, m
 
 
 @jit_call
@@ -136,15 +167,17 @@ def emit_start(sys, l: int, t0: float, Y: np.ndarray, K: np.ndarray, p: np.ndarr
                SW: np.ndarray, SY: np.ndarray, SDY: np.ndarray, G: np.ndarray,
                stage2: bool, acc: np.ndarray, store: bool, Yout: np.ndarray) -> None:
     """The sample at the start time t0 of lane l's run (its state is Y's lane l), and
-    with ``solver.refine`` one of ode45's points there."""
+    with ``solver.refine`` one of ode45's points there, evaluated at once (the lane's
+    group is empty before and after)."""
+    width = lanes(ld(G, 0))
     _put(G, 0, t0, 0.0, True, False, 0)
-    count = 1
+    m = 1
     if int(p[REFINE]) > 0:
-        _put(G, 1, t0, 0.0, True, True, -1)
-        count = 2
-    while count > 0:  # one group, or two one at a time
-        n = min(count, lanes(ld(G, 0)))
-        _group(sys, G, n, l, 0.0, Y, K, Y, p, SW, SY, SDY, stage2, acc, store, Yout)
-        count -= n
-        if count > 0:
-            _put(G, 0, t0, 0.0, True, True, -1)
+        if m == width:  # one instant at a time: the grid sample first
+            _interpolate(sys, G, l, 0.0, Y, K, Y, SY)
+            flush(sys, G, m, p, SW, SY, SDY, stage2, acc, store, Yout)
+            m = 0
+        _put(G, m, t0, 0.0, True, True, -1)
+        m += 1
+    _interpolate(sys, G, l, 0.0, Y, K, Y, SY)
+    flush(sys, G, m, p, SW, SY, SDY, stage2, acc, store, Yout)
