@@ -16,14 +16,29 @@ def test_a_stopped_run_keeps_every_sample_up_to_its_stop(paper):
                                   "solver.max_steps": 5})
     stopped = exoarm.simulate(model, check=False)
     assert stopped.stats.status == 3 and stopped.stats.naccept == 5
-    t_stop = float(stopped.stats.message.split("t = ")[1].split(" s")[0])
+    t_stop = float(stopped.stats.message.split("t = ")[1].split(" s")[0])  # 6 digits
     kept = np.isfinite(stopped.states).all(axis=1)
-    # every sample up to the stop, none after it
-    assert np.array_equal(kept, stopped.t <= t_stop)
-    assert kept.sum() == 47
+    # every sample up to the stop, none after it: a prefix of the grid that ends in the
+    # 1 ms before the stop
+    n = int(kept.sum())
+    assert n == 47 and kept[:n].all()
+    assert stopped.t[n - 1] <= t_stop + 1e-6 < stopped.t[n] + 1e-6
     # the same steps as the run that goes on: the same states, bit for bit
     full = exoarm.simulate(model.with_overrides({"solver.max_steps": 100000}))
     assert np.array_equal(full.states[kept], stopped.states[kept])
+
+
+def test_a_sampled_loop_stores_each_sample_with_the_command_held_then(paper):
+    # ticks every 10 ms, samples every 1 ms: a step ends at each tick and covers about
+    # ten samples; the command taken at the tick at 10 j ms is held from then on, so the
+    # stored command changes only between the samples at 10 j and 10 j + 1 ms
+    model = paper.with_overrides({"scenario.T": 0.5, "control_loop.rate_hz": 100.0,
+                                  "control_loop.delay_samples": 1})
+    r = exoarm.simulate(model)
+    assert r.stats.naccept < 2 * 50  # about one step a tick: samples wait in a group
+    changed = np.nonzero(np.any(r.held[1:] != r.held[:-1], axis=1))[0]
+    assert len(changed) >= 40
+    assert np.all(changed % 10 == 0)
 
 
 @exoarm.controller("test-sampling-bang", params=[exoarm.Param("U", "N m", "torque",

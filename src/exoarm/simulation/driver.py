@@ -464,9 +464,11 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
                                 lset(K[0], i, l, k1[i])
             if ended < 0:
                 continue
-            # the samples of a failed run up to its failure
+            # the samples still waiting (a failed run's, up to its failure; none after a
+            # run's last step)
             flush(sys, G[l], int(LS[l, WAITING]), p, SW, SY[l], SDY, LS[l, STAGE] != 0.0,
                   acc[b], store, Yout[b if store else 0])
+            LS[l, WAITING] = 0.0
             status[b] = ended
             busy -= 1
             if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY[l], SDY, G[l], acc,

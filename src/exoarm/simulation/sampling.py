@@ -6,11 +6,12 @@ from the method's dense output (:func:`~exoarm.simulation.rk.dense_weights`), or
 step's own end state where the time is the step's end, and waits in its lane's group
 (``G``, ``SY``) until the group holds 4 instants, possibly of several steps: then the
 system evaluates the outputs of all 4 at once, with the parameters of the one run and
-the group's lanes as the 4 instants (:func:`flush`). A run's last group, and every group
-of a sampled loop (whose held command changes at each tick), is evaluated at the end
-of the step that fills it in part. The metrics are summed sample by sample in time
-order (:func:`exoarm.simulation.systems.record`), so the numbers do not depend on how
-the samples were grouped, and the states are stored only for a run that keeps them.
+the group's lanes as the 4 instants (:func:`flush`). What waits is evaluated at the end
+of each segment (the last step of stage 1 or 2), at every step of a sampled loop
+(whose held command changes at each tick), and, by the driver, when a run fails. The
+metrics are summed sample by sample in time order
+(:func:`exoarm.simulation.systems.record`), so the numbers do not depend on how the
+samples were grouped, and the states are stored only for a run that keeps them.
 """
 
 from __future__ import annotations
@@ -58,7 +59,8 @@ def grid_time(p: np.ndarray, k: int, N: int) -> float:
 def _interpolate(sys, G: np.ndarray, l: int, h: float, Y: np.ndarray, K: np.ndarray,
                  Ynew: np.ndarray, SY: np.ndarray) -> None:
     """The states of the group's fresh instants (``G_FRESH``) of lane l's step of size h
-    (s) from Y into SY; the other lanes of SY keep theirs."""
+    (s) from Y into SY; the other lanes of SY keep theirs (the dense output is computed
+    in every lane, and kept in the fresh ones). Clears ``G_FRESH`` in every lane."""
     dense = method_constants(sys)[3]
     fresh = ld(G, G_FRESH) != 0.0
     at_end = ld(G, G_END) != 0.0
@@ -82,7 +84,8 @@ def flush(sys, G: np.ndarray, count: int, p: np.ndarray, SW: np.ndarray, SY: np.
           Yout: np.ndarray) -> None:
     """Outputs of a run at the ``count`` waiting instants of its group (G, SY), into the
     sums in time order (and the grid samples' states into Yout, if ``store``, followed
-    in a sampled loop by the command held there: U, u_C and the law's rate per joint)."""
+    in a sampled loop by the command held there: U, u_C and the law's rate per joint).
+    Lanes ``count`` and up of G and SY are overwritten with the last instant's."""
     if count == 0:
         return
     width = lanes(ld(G, 0))
