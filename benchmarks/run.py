@@ -16,9 +16,11 @@ Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for bot
     H1, H2 in [1, 500], objective RMS(e_F4), batches through ``simulate_batch``; a
     point BCMO visits again (it clips to the box, so corners recur) is not simulated
     again; also at rtol = atol = 1e-7 and 1e-8, since 1e-6 is not converged everywhere in
-    the box (``python -m exoarm.reports.tolerance``);
+    the box (``python -m exoarm.reports.tolerance``); each run of it right after a run
+    of (c), so that its time in units of (c) compares two runs seconds apart;
 (e) ``exoarm compare --tune`` at rtol = atol = 1e-8: the six controllers of the library,
-    each tuned by BCMO and by CMA-ES with 550 evaluations of RMS(e_F4), then simulated;
+    each tuned by BCMO and by CMA-ES with 550 evaluations of RMS(e_F4), then simulated
+    (between two runs of (c));
 (f) a robustness study of 4,096 runs of the paper's case (K, B and the masses uniform
     within +-20 %): here, and on a two-worker Dask LocalCluster on the same machine;
 (g) the controller at 1 kHz with one sample of delay against the continuous loop, at
@@ -111,6 +113,19 @@ def _interleaved(base, case, rounds: int,
     return statistics.median(tb), min(tb), statistics.median(tc), min(tc)
 
 
+def _paired(base, case, rounds: int) -> tuple[float, float, list[float]]:
+    """(median, min of case; case / base of each round): ``rounds`` times one base call
+    then one case call, so that each ratio compares two calls a few seconds apart (the
+    machine's speed drifts by tens of per cent within minutes, see :func:`_interleaved`)."""
+    tc, ratios = [], []
+    for _ in range(rounds):
+        b = _median(base, 1)[0]
+        c = _median(case, 1)[0]
+        tc.append(c)
+        ratios.append(c / b)
+    return statistics.median(tc), min(tc), ratios
+
+
 # The absolute targets were set on a day when (c) took this long (docs/performance.md,
 # 0.1.0); scaled by this run's (c), they are the same work in units of the baseline.
 C_WHEN_SET = 0.97
@@ -197,18 +212,26 @@ def main() -> None:
         # a fresh objective each time: it remembers the gain pairs it has simulated
         opt[key] = run(BCMO(BOX, np_=50, generations=10, seed=0), objective_batch(m))
 
-    d_med, d_min = _median(paper_optimization, max(1, rep // 3))
-    d_fine = {tol: _median(lambda m=m, tol=tol: paper_optimization(m, tol), max(1, rep // 5))
-              for tol, m in finer.items()}
+    def scipy() -> None:
+        paper_numpy.simulate(rtol=1e-6, atol=1e-6)
+
+    # (d) at 1e-6 and 1e-8, each run after a run of (c): the targets in units of (c)
+    d_med, d_min, d_ratios = _paired(scipy, paper_optimization, max(3, rep // 3))
+    d_fine = {}
+    for tol, m in finer.items():
+        d_fine[tol] = _paired(scipy, lambda m=m, tol=tol: paper_optimization(m, tol),
+                              max(3, rep // 3) if tol == 1e-8 else max(1, rep // 5))
 
     from exoarm.reports.compare import LIBRARY, compare
 
     converged = finer[1e-8]
     # load (or compile) every kernel the comparison uses, outside the timing
     compare(converged.with_overrides({"scenario.T": 0.2}), LIBRARY, tune=True, budget=100)
+    e_base = _median(scipy, 1)[0]
     t0 = time.perf_counter()
     cmp, _ = compare(converged, LIBRARY, tune=True, budget=550, seed=0)
     e_time = time.perf_counter() - t0
+    e_base = (e_base + _median(scipy, 1)[0]) / 2  # (c) just before and just after
 
     f_local, f_cluster = _cluster_overhead(model)
 
@@ -264,7 +287,7 @@ def main() -> None:
           f"{opt['r'].nfev} evaluations ({len(np.unique(opt['r'].X, axis=0))} distinct, "
           f"each simulated once), best RMS(e_F4) {opt['r'].fun:.4f} N at "
           f"H1 = {opt['r'].x[0]:.1f}, H2 = {opt['r'].x[1]:.1f}")
-    for tol, (med, low) in d_fine.items():
+    for tol, (med, low, _) in d_fine.items():
         print(f"(d) the same at rtol = atol = {tol:g}: median {med:8.3f} s   (min {low:.3f}), "
               f"best RMS(e_F4) {opt[tol].fun:.4f} N at H1 = {opt[tol].x[0]:.1f}, "
               f"H2 = {opt[tol].x[1]:.1f}")
@@ -300,6 +323,20 @@ def main() -> None:
           f"cold start {cold / k:.1f} s <= 20 -> {'met' if cold <= 20 * k else 'missed'}; "
           f"cached start {warm / k:.2f} s <= 1 -> {'met' if warm <= k else 'missed'}; "
           f"comparison {e_time / k:.1f} s <= 30 -> {'met' if e_time <= 30 * k else 'missed'}")
+
+    def units(ratios: list[float]) -> str:
+        each = ", ".join(f"{C_WHEN_SET * x:.2f}" for x in ratios)
+        return f"{C_WHEN_SET * statistics.median(ratios):.2f} s (rounds: {each})"
+
+    u8, u6 = (C_WHEN_SET * statistics.median(d_fine[1e-8][2]),
+              C_WHEN_SET * statistics.median(d_ratios))
+    ue = C_WHEN_SET * e_time / e_base
+    print(f"the same, each against the (c) run just before it (median of the rounds' "
+          f"ratios x {C_WHEN_SET} s): (d) at 1e-8 {units(d_fine[1e-8][2])} <= 1.5 -> "
+          f"{'met' if u8 <= 1.5 else 'missed'}; (d) at 1e-6 {units(d_ratios)} <= 1.2 -> "
+          f"{'met' if u6 <= 1.2 else 'missed'}; comparison {ue:.1f} s (against the mean of "
+          f"(c) just before and after, {e_base:.2f} s) <= 30 -> "
+          f"{'met' if ue <= 30 else 'missed'}")
     print(f"agreement: max |theta_exoarm - theta_scipy| = "
           f"{np.max(np.abs(r.theta - ref.y[:4].T)):.2e} rad")
 
