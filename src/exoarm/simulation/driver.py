@@ -19,7 +19,8 @@ A row with a sampled control loop (``DISCRETE``) also steps onto every tick
 sensors and computes a command (:func:`exoarm.physics.sampled.tick`); the command of
 tick ``k - delay`` goes into the row's ``HOLD`` slots, which the right-hand side applies
 until the next tick, and f at the tick is evaluated again with it (the step-size
-control goes on). Each lane keeps its delay line and encoder readings in ``DS``.
+control goes on), for every lane that ticked at once, after the step. Each lane keeps
+its delay line and encoder readings in ``DS``.
 
 The run's arithmetic is the same in every mode, so a row's metrics and counters are
 bit for bit the same alone, in a batch, in any lane.
@@ -35,7 +36,7 @@ from numba.extending import overload
 
 from exoarm._jit import INLINE, jit, jit_alloc, jit_call
 from exoarm._llvm import take_next
-from exoarm._simd import WIDTH, lanes, lget, lset, slots
+from exoarm._simd import WIDTH, lanes, ld, lget, lset, select, slots, st
 from exoarm.layout import (
     ATOL,
     BLOWUP,
@@ -77,8 +78,8 @@ from exoarm.simulation.tableau import method_constants
 
 # per-lane numbers (columns of the ``LS`` array)
 ROW, T, T1, ABSH, HMAX, DONE, NOFAILED, RETRY, STEPS, STAGE, SUB_LEFT, HFIX, TARGET, TICK, \
-    WAITING = range(15)
-NLS = 15
+    WAITING, RETICK = range(16)
+NLS = 16
 NK = MAX_STAGES + 1
 # per-lane numbers of a sampled loop (rows of ``DS``): the last encoder readings, the
 # measured state, the last command (U, u_C, law rate per joint), then the delay line,
@@ -215,6 +216,7 @@ def _start_row(sys, P: np.ndarray, b: int, l: int, PL: np.ndarray, LS: np.ndarra
         p[HOLD_U + j], p[HOLD_UC + j], p[HOLD_RATE + j] = 0.0, 0.0, 0.0
     LS[l, TICK] = 0.0
     LS[l, WAITING] = 0.0
+    LS[l, RETICK] = 0.0
     for s in range(SIZE):
         lset(PL, s, l, p[s])
     ny = y1.shape[0]
@@ -274,6 +276,70 @@ def _idle(l: int, LS: np.ndarray, PL: np.ndarray, Y: np.ndarray, K: np.ndarray,
         lset(K[0], i, l, lget(K[0], i, src))
     lset(V, V_STAGE2, l, lget(V, V_STAGE2, src))
     LS[l, T] = LS[src, T]
+
+
+def _retick(sys, LS, Y, K, Ytmp, PL, Wk, V, ny):
+    """f at the tick of every lane marked ``RETICK`` (:func:`_reevaluate`); nothing in a
+    kernel for continuous runs only."""
+
+
+@overload(_retick, jit_options=INLINE)
+def _ov_retick(sys, LS, Y, K, Ytmp, PL, Wk, V, ny):
+    if never_ticks(sys):
+        return lambda sys, LS, Y, K, Ytmp, PL, Wk, V, ny: None
+    return lambda sys, LS, Y, K, Ytmp, PL, Wk, V, ny: _reevaluate(sys, LS, Y, K, Ytmp, PL,
+                                                                  Wk, V, ny)
+
+
+@jit
+def _reevaluate(sys, LS: np.ndarray, Y: np.ndarray, K: np.ndarray, Ytmp: np.ndarray,
+                PL: np.ndarray, Wk: np.ndarray, V: np.ndarray, ny: int) -> None:
+    """f(t, y) with the new command of each lane that has just taken a tick (``RETICK``
+    1.0) into its K[0], the right-hand side evaluated once for all lanes (each lane's
+    numbers are those of its run alone); ``RETICK`` becomes 0.0, or -1.0 where the
+    inertia matrix is not positive definite there. Uses V[V_T0], V[V_OK], Ytmp, Wk."""
+    nl = LS.shape[0]
+    due = False
+    for l in range(nl):
+        due = due or LS[l, RETICK] != 0.0
+        lset(V, V_T0, l, LS[l, T])
+    if not due:
+        return
+    ok = rhs(sys, ld(V, V_T0), Y, PL, Wk, Ytmp, ld(V, V_STAGE2) != 0.0)
+    st(V, V_OK, select(ok, 1.0, 0.0))
+    for l in range(nl):
+        if LS[l, RETICK] == 0.0:
+            continue
+        if lget(V, V_OK, l) == 0.0:
+            LS[l, RETICK] = -1.0
+            continue
+        LS[l, RETICK] = 0.0
+        for i in range(ny):
+            lset(K[0], i, l, lget(Ytmp, i, l))
+
+
+@jit
+def _finish(sys, l: int, ended: int, busy: int, P: np.ndarray, PL: np.ndarray,
+            LS: np.ndarray, Y: np.ndarray, K: np.ndarray, V: np.ndarray, w1: np.ndarray,
+            y1: np.ndarray, k1: np.ndarray, SW: np.ndarray, SY: np.ndarray,
+            SDY: np.ndarray, G: np.ndarray, acc: np.ndarray, cnt: np.ndarray,
+            info: np.ndarray, status: np.ndarray, store: bool, Yout: np.ndarray,
+            Q: np.ndarray, counter: np.ndarray, DS: np.ndarray) -> int:
+    """Lane l's row has ended with status ``ended``: its samples still waiting (a failed
+    run's, up to its failure; none after a run's last step), its status, then the next
+    row into the lane, or a copy of a busy lane. Returns the number of busy lanes."""
+    b = int(LS[l, ROW])
+    flush(sys, G[l], int(LS[l, WAITING]), P[b], SW, SY[l], SDY, LS[l, STAGE] != 0.0,
+          acc[b], store, Yout[b if store else 0])
+    LS[l, WAITING] = 0.0
+    status[b] = ended
+    busy -= 1
+    if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY[l], SDY, G[l], acc, cnt, info,
+               status, store, Yout, Q, counter, DS):
+        busy += 1
+    elif busy > 0:
+        _idle(l, LS, PL, Y, K, V, y1.shape[0])
+    return busy
 
 
 @jit
@@ -453,29 +519,22 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
                         else:
                             ended = OK
                     elif _tick_due(p, LS, l, tnew):  # a tick: a new command, f again
-                        stage2 = LS[l, STAGE] != 0.0
-                        _tick(sys, p, l, tnew, stage2, PL, LS, Y, w1, y1, k1, DS)
+                        # below, for every lane that ticks at once
+                        _tick(sys, p, l, tnew, LS[l, STAGE] != 0.0, PL, LS, Y, w1, y1, k1, DS)
                         cnt[b, CNT_NFEV] += 1
-                        if not rhs(sys, tnew, y1, p, w1, k1, stage2):
-                            info[b, 0], info[b, 1] = tnew, -1.0
-                            ended = NOT_POSITIVE_DEFINITE
-                        else:
-                            for i in range(ny):
-                                lset(K[0], i, l, k1[i])
-            if ended < 0:
-                continue
-            # the samples still waiting (a failed run's, up to its failure; none after a
-            # run's last step)
-            flush(sys, G[l], int(LS[l, WAITING]), p, SW, SY[l], SDY, LS[l, STAGE] != 0.0,
-                  acc[b], store, Yout[b if store else 0])
-            LS[l, WAITING] = 0.0
-            status[b] = ended
-            busy -= 1
-            if _refill(sys, P, l, PL, LS, Y, K, V, w1, y1, k1, SW, SY[l], SDY, G[l], acc,
-                       cnt, info, status, store, Yout, Q, counter, DS):
-                busy += 1
-            elif busy > 0:
-                _idle(l, LS, PL, Y, K, V, ny)
+                        LS[l, RETICK] = 1.0
+            if ended >= 0:
+                busy = _finish(sys, l, ended, busy, P, PL, LS, Y, K, V, w1, y1, k1, SW, SY,
+                               SDY, G, acc, cnt, info, status, store, Yout, Q, counter, DS)
+        _retick(sys, LS, Y, K, Ytmp, PL, Wk, V, ny)
+        for l in range(nl):
+            if LS[l, RETICK] < 0.0:  # not positive definite at the tick
+                LS[l, RETICK] = 0.0
+                b = int(LS[l, ROW])
+                info[b, 0], info[b, 1] = LS[l, T], -1.0
+                busy = _finish(sys, l, NOT_POSITIVE_DEFINITE, busy, P, PL, LS, Y, K, V, w1,
+                               y1, k1, SW, SY, SDY, G, acc, cnt, info, status, store, Yout,
+                               Q, counter, DS)
 
 
 _COUNTER = 10  # where the shared row counter sits in run_rows's arguments
