@@ -108,3 +108,28 @@ def test_rows_of_other_components_and_structures_are_grouped(paper):
         assert b.metrics[i] == single.metrics and b.nfev[i] == single.stats.nfev
     assert b.metrics[0] == b.metrics[3] and b.metrics[2] == b.metrics[4]
     assert b.metrics[0] != b.metrics[1] != b.metrics[2]
+
+
+def test_lanes_that_tick_at_other_times(paper):
+    # the ticks of a batch's lanes are taken together after each step, but only the
+    # lanes whose step ended on a tick take one: rates that put ticks at other steps
+    # (300 and 777 Hz fall between the others'), delays, noise and encoders, a continuous
+    # row and one that fails mid-run, each bit for bit its run alone
+    # (at 1e-8 the steps are shorter than 50 ms, so the 20 Hz lane steps between ticks)
+    model = paper.with_overrides({"scenario.T": 0.5, "scenario.t_switch": 0.1,
+                                  "solver.rtol": 1e-8, "solver.atol": 1e-8})
+    noisy = {"control_loop.noise_std": 0.05, "control_loop.counts_per_rev": 4096}
+    rows = [{"control_loop.rate_hz": 1000.0, "control_loop.delay_samples": 1, **noisy},
+            {"control_loop.rate_hz": 300.0, "control_loop.seed": 3, **noisy},
+            {},
+            {"control_loop.rate_hz": 777.0, "control_loop.delay_samples": 2},
+            {"control_loop.rate_hz": 1000.0, "cuffs.4.K": 1e9, "cuffs.4.B": 1e7,
+             "cuffs.4.Fmax": 1e6, "solver.max_steps": 2000},
+            {"control_loop.rate_hz": 2000.0, "controller.H1": 300.0, **noisy},
+            {"control_loop.rate_hz": 20.0, "control_loop.seed": 4, **noisy}]
+    b = _same(model, rows, threads=1)
+    assert list(b.status) == [L.OK] * 4 + [b.status[4]] + [L.OK] * 2
+    assert b.status[4] in (L.BLOWUP, L.STEP_TOO_SMALL, L.TOO_MANY_STEPS)
+    single = exoarm.simulate(model, overrides=rows[6])
+    assert single.stats.nfev == b.nfev[6] and single.metrics.rms_eF == b.metrics[6].rms_eF
+    assert single.stats.naccept > 2 * 10  # more than two steps a tick

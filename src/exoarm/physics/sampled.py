@@ -5,7 +5,8 @@ white Gaussian noise and an ADC (:func:`adc`), and the joint encoders (:func:`qu
 speeds by the backward difference of two readings), then evaluates the controller on
 what it read (:func:`~exoarm.physics.loop.sensed`). The integrator holds the command it
 returns, after the loop's delay, until the next command
-(:mod:`exoarm.simulation.driver`).
+(:mod:`exoarm.simulation.driver`). :func:`tick` is one run's tick; :func:`tick_lanes`
+the ticks of several runs in SIMD lanes at once, from the same pieces.
 
 The noise is counter-based: sample (seed, k, channel) is a hash of those three numbers
 (SplitMix64's finalizer, Box-Muller for the normal deviate), so a run's noise does not
@@ -20,6 +21,7 @@ import math
 import numpy as np
 
 from exoarm._jit import jit, jit_call
+from exoarm._simd import lget, lset
 from exoarm.layout import (
     ADC_BITS,
     ADC_RANGE,
@@ -89,6 +91,51 @@ def adc(x: float, bits: int, full_scale: float) -> float:
     return code * step
 
 
+@jit
+def read_sensors(sys, p: np.ndarray, l: int, k: int, y: np.ndarray, w: np.ndarray,
+                 ym: np.ndarray, prev: np.ndarray) -> None:
+    """Lane l's sensors at its tick k: the force readings (from the sensor forces F_ms
+    in w) into w's ``W_MEAS`` slots, the measured state into ym, the encoder readings
+    into prev. p, y, w, ym: one run's arrays, or slot arrays of which lane l is read and
+    written (p's lane l holds lane l's run)."""
+    n = n_joints(sys, p)
+    std, bias = lget(p, NOISE_STD, l), lget(p, BIAS, l)
+    bits, full = int(lget(p, ADC_BITS, l)), lget(p, ADC_RANGE, l)
+    seed = int(lget(p, NOISE_SEED, l))
+    for c in range(n_cuffs(sys, p)):
+        F = lget(w, W_CUFF + CUFF_OUT * c + CuffOut.F_MS, l) + bias
+        if std > 0.0:
+            F += std * gaussian(seed, k, c)
+        if bits > 0:
+            F = adc(F, bits, full)
+        lset(w, W_MEAS + c, l, F)
+    for i in range(ym.shape[0]):
+        lset(ym, i, l, lget(y, i, l))
+    counts = lget(p, COUNTS, l)
+    if counts > 0.0:
+        q = 2.0 * math.pi / counts
+        for j in range(n):
+            th = quantize(lget(y, j, l), q)
+            lset(ym, j, l, th)
+            lset(ym, n + j, l, (th - prev[j]) * lget(p, RATE, l) if k > 0 else 0.0)
+            prev[j] = th
+
+
+@jit
+def command(sys, p: np.ndarray, l: int, w: np.ndarray, dy: np.ndarray,
+            cmd: np.ndarray) -> None:
+    """Lane l's command, as the law left it in w and dy (:func:`sensed`), into cmd:
+    U (V) per joint, then u_C (N m), then the rate of the law's state (0 without one)."""
+    n = n_joints(sys, p)
+    ny = dy.shape[0]
+    held = n_state(sys, p) > (3 if has_inductance(sys, p) else 2) * n
+    for j in range(n):
+        o = W_JNT + JNT_OUT * j
+        cmd[j] = lget(w, o + Jnt.U_S, l)
+        cmd[n + j] = lget(w, o + Jnt.U_C, l)
+        cmd[2 * n + j] = lget(dy, ny - n + j, l) if held else 0.0
+
+
 @jit_call
 def tick(sys, t: float, k: int, y: np.ndarray, p: np.ndarray, w: np.ndarray,
          dy: np.ndarray, ym: np.ndarray, prev: np.ndarray, cmd: np.ndarray,
@@ -101,31 +148,28 @@ def tick(sys, t: float, k: int, y: np.ndarray, p: np.ndarray, w: np.ndarray,
     state; ``prev`` holds the previous encoder readings (rad), updated here; w and dy
     are scratch.
     """
-    n = n_joints(sys, p)
     forces(sys, t, y, p, w, dy, stage2)
-    std, bias, bits, full = p[NOISE_STD], p[BIAS], int(p[ADC_BITS]), p[ADC_RANGE]
-    seed = int(p[NOISE_SEED])
-    for c in range(n_cuffs(sys, p)):
-        F = w[W_CUFF + CUFF_OUT * c + CuffOut.F_MS] + bias
-        if std > 0.0:
-            F += std * gaussian(seed, k, c)
-        if bits > 0:
-            F = adc(F, bits, full)
-        w[W_MEAS + c] = F
-    ny = y.shape[0]
-    for i in range(ny):
-        ym[i] = y[i]
-    if p[COUNTS] > 0.0:
-        q = 2.0 * math.pi / p[COUNTS]
-        for j in range(n):
-            th = quantize(y[j], q)
-            ym[j] = th
-            ym[n + j] = (th - prev[j]) * p[RATE] if k > 0 else 0.0
-            prev[j] = th
+    read_sensors(sys, p, 0, k, y, w, ym, prev)
     sensed(sys, t, ym, p, w, dy, stage2)
-    held = n_state(sys, p) > (3 if has_inductance(sys, p) else 2) * n
-    for j in range(n):
-        o = W_JNT + JNT_OUT * j
-        cmd[j] = w[o + Jnt.U_S]
-        cmd[n + j] = w[o + Jnt.U_C]
-        cmd[2 * n + j] = dy[ny - n + j] if held else 0.0
+    command(sys, p, 0, w, dy, cmd)
+
+
+@jit
+def tick_lanes(sys, t, due: np.ndarray, k: np.ndarray, y: np.ndarray, p: np.ndarray,
+               w: np.ndarray, dy: np.ndarray, ym: np.ndarray, prev: np.ndarray,
+               cmd: np.ndarray, stage2) -> None:
+    """:func:`tick` of every lane l with ``due[l] != 0`` at once, each at its own time
+    t (a vector of times, s) and tick ``k[l]``: the outputs and the law evaluated for all
+    lanes together, the sensors read lane by lane. ``prev[l]`` and ``cmd[l]`` are lane
+    l's rows. Each lane's command is bit for bit its run's alone (:func:`tick`)."""
+    forces(sys, t, y, p, w, dy, stage2)
+    for l in range(due.shape[0]):
+        if due[l] != 0.0:
+            read_sensors(sys, p, l, int(k[l]), y, w, ym, prev[l])
+        else:
+            for i in range(ym.shape[0]):
+                lset(ym, i, l, lget(y, i, l))
+    sensed(sys, t, ym, p, w, dy, stage2)
+    for l in range(due.shape[0]):
+        if due[l] != 0.0:
+            command(sys, p, l, w, dy, cmd[l])

@@ -19,8 +19,9 @@ A row with a sampled control loop (``DISCRETE``) also steps onto every tick
 sensors and computes a command (:func:`exoarm.physics.sampled.tick`); the command of
 tick ``k - delay`` goes into the row's ``HOLD`` slots, which the right-hand side applies
 until the next tick, and f at the tick is evaluated again with it (the step-size
-control goes on), for every lane that ticked at once, after the step. Each lane keeps
-its delay line and encoder readings in ``DS``.
+control goes on). The lanes whose step ended on a tick take it together after the step
+(:func:`exoarm.physics.sampled.tick_lanes`); a tick at the start of a segment is taken
+by its lane alone. Each lane keeps its delay line and encoder readings in ``DS``.
 
 The run's arithmetic is the same in every mode, so a row's metrics and counters are
 bit for bit the same alone, in a batch, in any lane.
@@ -73,10 +74,17 @@ from exoarm.physics.structure import n_state
 from exoarm.simulation import step_control as SC
 from exoarm.simulation.rk import NV, V_ERR, V_H, V_OK, V_STAGE2, V_T0, V_TNEW, attempt
 from exoarm.simulation.sampling import NG, emit, emit_start, flush, grid_size, grid_time
-from exoarm.simulation.systems import control_tick, never_ticks, rhs, start_check
+from exoarm.simulation.systems import (
+    control_tick,
+    control_ticks,
+    never_ticks,
+    rhs,
+    start_check,
+)
 from exoarm.simulation.tableau import method_constants
 
-# per-lane numbers (columns of the ``LS`` array)
+# per-lane numbers (columns of the ``LS`` array); RETICK: 1.0 where the lane's step has
+# just ended on a tick not yet taken (:func:`_take_ticks`)
 ROW, T, T1, ABSH, HMAX, DONE, NOFAILED, RETRY, STEPS, STAGE, SUB_LEFT, HFIX, TARGET, TICK, \
     WAITING, RETICK = range(16)
 NLS = 16
@@ -113,9 +121,8 @@ def _ov_tick(sys, p, l, t, stage2, PL, LS, Y, w1, y1, k1, DS):
 def _take_tick(sys, p: np.ndarray, l: int, t: float, stage2: bool, PL: np.ndarray,
                LS: np.ndarray, Y: np.ndarray, w1: np.ndarray, y1: np.ndarray,
                k1: np.ndarray, DS: np.ndarray) -> None:
-    """Lane l's tick at time t (s): the computer's command into the delay line, and the
-    command of ``delay`` ticks ago into the row's and the lane's HOLD slots (zeros
-    before the first one arrives). The law's state integrates its rate undelayed."""
+    """Lane l's tick at time t (s), the lane alone: the computer's command, then
+    :func:`_hold`."""
     k = int(LS[l, TICK])
     ny = y1.shape[0]
     for i in range(ny):
@@ -123,6 +130,16 @@ def _take_tick(sys, p: np.ndarray, l: int, t: float, stage2: bool, PL: np.ndarra
     d = DS[l]
     control_tick(sys, t, k, y1, p, w1, k1, d[DS_YM:DS_YM + ny],
                  d[DS_PREV:DS_PREV + MAX_JOINTS], d[DS_CMD:DS_RING], stage2)
+    _hold(p, l, PL, LS, d)
+
+
+@jit
+def _hold(p: np.ndarray, l: int, PL: np.ndarray, LS: np.ndarray, d: np.ndarray) -> None:
+    """After lane l's tick: the computer's command (in d's ``DS_CMD`` slots) into the
+    delay line, and the command of ``delay`` ticks ago into the row's and the lane's
+    HOLD slots (zeros before the first one arrives). The law's state integrates its
+    rate undelayed."""
+    k = int(LS[l, TICK])
     n = int(p[N_JOINTS])
     delay = int(p[DELAY])
     put = DS_RING + (k % (delay + 1)) * DS_ENTRY
@@ -278,26 +295,28 @@ def _idle(l: int, LS: np.ndarray, PL: np.ndarray, Y: np.ndarray, K: np.ndarray,
     LS[l, T] = LS[src, T]
 
 
-def _retick(sys, LS, Y, K, Ytmp, PL, Wk, V, ny):
-    """f at the tick of every lane marked ``RETICK`` (:func:`_reevaluate`); nothing in a
+def _ticks(sys, P, LS, Y, K, Ynew, Ytmp, PL, Wk, V, DS, ny):
+    """The ticks of the lanes marked ``RETICK`` (:func:`_take_ticks`); nothing in a
     kernel for continuous runs only."""
 
 
-@overload(_retick, jit_options=INLINE)
-def _ov_retick(sys, LS, Y, K, Ytmp, PL, Wk, V, ny):
+@overload(_ticks, jit_options=INLINE)
+def _ov_ticks(sys, P, LS, Y, K, Ynew, Ytmp, PL, Wk, V, DS, ny):
     if never_ticks(sys):
-        return lambda sys, LS, Y, K, Ytmp, PL, Wk, V, ny: None
-    return lambda sys, LS, Y, K, Ytmp, PL, Wk, V, ny: _reevaluate(sys, LS, Y, K, Ytmp, PL,
-                                                                  Wk, V, ny)
+        return lambda sys, P, LS, Y, K, Ynew, Ytmp, PL, Wk, V, DS, ny: None
+    return lambda sys, P, LS, Y, K, Ynew, Ytmp, PL, Wk, V, DS, ny: _take_ticks(
+        sys, P, LS, Y, K, Ynew, Ytmp, PL, Wk, V, DS, ny)
 
 
 @jit
-def _reevaluate(sys, LS: np.ndarray, Y: np.ndarray, K: np.ndarray, Ytmp: np.ndarray,
-                PL: np.ndarray, Wk: np.ndarray, V: np.ndarray, ny: int) -> None:
-    """f(t, y) with the new command of each lane that has just taken a tick (``RETICK``
-    1.0) into its K[0], the right-hand side evaluated once for all lanes (each lane's
-    numbers are those of its run alone); ``RETICK`` becomes 0.0, or -1.0 where the
-    inertia matrix is not positive definite there. Uses V[V_T0], V[V_OK], Ytmp, Wk."""
+def _take_ticks(sys, P: np.ndarray, LS: np.ndarray, Y: np.ndarray, K: np.ndarray,
+                Ynew: np.ndarray, Ytmp: np.ndarray, PL: np.ndarray, Wk: np.ndarray,
+                V: np.ndarray, DS: np.ndarray, ny: int) -> None:
+    """The ticks of the lanes whose step has just ended on one (``RETICK`` 1.0), all
+    lanes at once: the computer's commands (:func:`~exoarm.simulation.systems.
+    control_ticks`), :func:`_hold`, then f(t, y) with the new command into K[0]. Each
+    lane's numbers are those of its run alone. ``RETICK`` becomes 0.0, or -1.0 where the
+    inertia matrix is not positive definite there. Uses V[V_T0], V[V_OK], Ynew, Ytmp, Wk."""
     nl = LS.shape[0]
     due = False
     for l in range(nl):
@@ -305,7 +324,13 @@ def _reevaluate(sys, LS: np.ndarray, Y: np.ndarray, K: np.ndarray, Ytmp: np.ndar
         lset(V, V_T0, l, LS[l, T])
     if not due:
         return
-    ok = rhs(sys, ld(V, V_T0), Y, PL, Wk, Ytmp, ld(V, V_STAGE2) != 0.0)
+    t, stage2 = ld(V, V_T0), ld(V, V_STAGE2) != 0.0
+    control_ticks(sys, t, LS[:, RETICK], LS[:, TICK], Y, PL, Wk, Ytmp, Ynew,
+                  DS[:, DS_PREV:DS_PREV + MAX_JOINTS], DS[:, DS_CMD:DS_RING], stage2)
+    for l in range(nl):
+        if LS[l, RETICK] != 0.0:
+            _hold(P[int(LS[l, ROW])], l, PL, LS, DS[l])
+    ok = rhs(sys, t, Y, PL, Wk, Ytmp, stage2)
     st(V, V_OK, select(ok, 1.0, 0.0))
     for l in range(nl):
         if LS[l, RETICK] == 0.0:
@@ -519,14 +544,13 @@ def _loop(sys, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.ndarray,
                         else:
                             ended = OK
                     elif _tick_due(p, LS, l, tnew):  # a tick: a new command, f again
-                        # below, for every lane that ticks at once
-                        _tick(sys, p, l, tnew, LS[l, STAGE] != 0.0, PL, LS, Y, w1, y1, k1, DS)
+                        # (below, every lane that ticks at once)
                         cnt[b, CNT_NFEV] += 1
                         LS[l, RETICK] = 1.0
             if ended >= 0:
                 busy = _finish(sys, l, ended, busy, P, PL, LS, Y, K, V, w1, y1, k1, SW, SY,
                                SDY, G, acc, cnt, info, status, store, Yout, Q, counter, DS)
-        _retick(sys, LS, Y, K, Ytmp, PL, Wk, V, ny)
+        _ticks(sys, P, LS, Y, K, Ynew, Ytmp, PL, Wk, V, DS, ny)
         for l in range(nl):
             if LS[l, RETICK] < 0.0:  # not positive definite at the tick
                 LS[l, RETICK] = 0.0

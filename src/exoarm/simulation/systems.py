@@ -1,13 +1,14 @@
 """What the integrator integrates: the closed loop, or any ODE ``f(t, y, dy)``.
 
-The driver (:mod:`exoarm.simulation.driver`) calls five ports, bound at compile time by
+The driver (:mod:`exoarm.simulation.driver`) calls these ports, bound at compile time by
 the ``system`` part of the :class:`~exoarm.physics.dispatch.Choice`:
 
 - :func:`rhs`: dy/dt at (t, y), and whether the state is admissible;
 - :func:`observe`: the outputs at a group of output times (into the workspace);
 - :func:`record`: add one output time's outputs to the metric sums;
 - :func:`start_check`: a check before the first step (M positive definite);
-- :func:`control_tick`: a sampled loop's tick (the command the controller computes).
+- :func:`control_tick`: a sampled loop's tick (the command the controller computes), and
+  :func:`control_ticks` the ticks of several lanes at once.
 
 ``closed-loop`` is Eq. (3) (:mod:`exoarm.physics.loop`); ``ode`` is a compiled user
 function registered with :func:`register_ode`, whose outputs are its states alone.
@@ -65,7 +66,7 @@ from exoarm.layout import (
 )
 from exoarm.physics.dispatch import ChoiceType, intent
 from exoarm.physics.loop import evaluate, samples
-from exoarm.physics.sampled import tick
+from exoarm.physics.sampled import tick, tick_lanes
 from exoarm.physics.signals import IntentSignals
 from exoarm.physics.structure import n_cuffs, n_joints
 
@@ -218,6 +219,25 @@ def _ov_control_tick(sys, t, k, y, p, w, dy, ym, prev, cmd, stage2):
         sys, lambda sys, t, k, y, p, w, dy, ym, prev, cmd, stage2: tick(
             sys, t, k, y, p, w, dy, ym, prev, cmd, stage2),
         lambda fn: _no_tick)
+
+
+def control_ticks(sys, t, due, k, y, p, w, dy, ym, prev, cmd, stage2):
+    """The ticks of the lanes with ``due[l] != 0`` at once
+    (:func:`exoarm.physics.sampled.tick_lanes`); nothing for a plain ODE."""
+
+
+def _no_ticks(sys, t, due, k, y, p, w, dy, ym, prev, cmd, stage2):
+    return None
+
+
+@overload(control_ticks, jit_options=INLINE)
+def _ov_control_ticks(sys, t, due, k, y, p, w, dy, ym, prev, cmd, stage2):
+    if never_ticks(sys):
+        return _no_ticks
+    return _by_system(
+        sys, lambda sys, t, due, k, y, p, w, dy, ym, prev, cmd, stage2: tick_lanes(
+            sys, t, due, k, y, p, w, dy, ym, prev, cmd, stage2),
+        lambda fn: _no_ticks)
 
 
 def start_check(sys, p, w, y, dy, Q):
