@@ -25,6 +25,7 @@ Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for bot
     within +-20 %): here, and on a two-worker Dask LocalCluster on the same machine;
 (g) the controller at 1 kHz with one sample of delay against the continuous loop, at
     rtol = atol = 1e-6, and (for the dependence on the tolerance) at 1e-7, 1e-8, 1e-10;
+    and in a batch of 256 runs in lanes against the same batch continuous;
 
 and prints each time with the ratio (c)/(a). Compilation is measured apart, in fresh
 processes: ``exoarm.load_model`` (which compiles nothing), one ``exoarm.simulate`` with
@@ -258,6 +259,13 @@ def main() -> None:
                                         rep, 1)
         g_fine[tol] = (samp / cont, exoarm.simulate(m, metrics="forces").stats.nfev,
                        exoarm.simulate(ms, metrics="forces").stats.nfev)
+    # the same loop in a batch (lanes, every core): 256 of (b)'s gain pairs at 1 kHz
+    # against the same continuous, alternating
+    few = {k: v[:256] for k, v in overrides.items()}
+    exoarm.simulate_batch(sampled, few, metrics="forces")
+    gb_cont, _, gb_samp, _ = _interleaved(
+        lambda: exoarm.simulate_batch(model, few, metrics="forces"),
+        lambda: exoarm.simulate_batch(sampled, few, metrics="forces"), max(2, rep // 3), 1)
 
     cores = os.cpu_count()
     print(f"exoarm benchmark, {cores} cores, Python {sys.version.split()[0]}")
@@ -305,6 +313,8 @@ def main() -> None:
     for tol, (ratio, n_cont, n_samp) in g_fine.items():
         print(f"(g) the same at rtol = atol = {tol:g}: {ratio:.1f} x the continuous run; "
               f"{n_samp} evaluations against {n_cont}")
+    print(f"(g) in a batch, 256 of (b)'s gains at 1e-6 (lanes): median {gb_samp:.3f} s, "
+          f"{gb_samp / gb_cont:.1f} x the same batch continuous ({gb_cont:.3f} s)")
     print(f"ratio (c)/(a) = {c_med / a_med:.0f}   [target >= 200]")
     d8 = d_fine[1e-8][0]
     print(f"targets: (c)/(a) >= 200 -> {'met' if c_med / a_med >= 200 else 'missed'}; "

@@ -343,7 +343,7 @@ def _take_ticks(sys, P: np.ndarray, LS: np.ndarray, Y: np.ndarray, K: np.ndarray
             lset(K[0], i, l, lget(Ytmp, i, l))
 
 
-@jit
+@jit_call
 def _finish(sys, l: int, ended: int, busy: int, P: np.ndarray, PL: np.ndarray,
             LS: np.ndarray, Y: np.ndarray, K: np.ndarray, V: np.ndarray, w1: np.ndarray,
             y1: np.ndarray, k1: np.ndarray, SW: np.ndarray, SY: np.ndarray,
