@@ -113,9 +113,10 @@ def test_rows_of_other_components_and_structures_are_grouped(paper):
 def test_lanes_that_tick_at_other_times(paper):
     # the ticks of a batch's lanes are taken together after each step, but only the
     # lanes whose step ended on a tick take one: rates that put ticks at other steps
-    # (300 and 777 Hz fall between the others'), delays, noise and encoders, a continuous
-    # row and one that fails mid-run, each bit for bit its run alone
-    # (at 1e-8 the steps are shorter than 50 ms, so the 20 Hz lane steps between ticks)
+    # (300 and 777 Hz fall between the others'; a step is at most a tenth of its
+    # segment, 40 ms, so the 20 Hz lane takes several steps a tick), delays, noise and
+    # encoders, a row that fails mid-run, and a continuous row (a group of its own), each
+    # bit for bit its run alone
     model = paper.with_overrides({"scenario.T": 0.5, "scenario.t_switch": 0.1,
                                   "solver.rtol": 1e-8, "solver.atol": 1e-8})
     noisy = {"control_loop.noise_std": 0.05, "control_loop.counts_per_rev": 4096}

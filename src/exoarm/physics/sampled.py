@@ -159,9 +159,11 @@ def tick_lanes(sys, t, due: np.ndarray, k: np.ndarray, y: np.ndarray, p: np.ndar
                w: np.ndarray, dy: np.ndarray, ym: np.ndarray, prev: np.ndarray,
                cmd: np.ndarray, stage2) -> None:
     """:func:`tick` of every lane l with ``due[l] != 0`` at once, each at its own time
-    t (a vector of times, s) and tick ``k[l]``: the outputs and the law evaluated for all
-    lanes together, the sensors read lane by lane. ``prev[l]`` and ``cmd[l]`` are lane
-    l's rows. Each lane's command is bit for bit its run's alone (:func:`tick`)."""
+    t (s; a vector of the lanes' times, a float with one lane) and tick ``k[l]``: the
+    outputs and the law evaluated for all lanes together, the sensors read lane by lane.
+    ``prev[l]`` and ``cmd[l]`` are lane l's rows. w, dy and ym are scratch, overwritten
+    in every lane (ym holds y in the lanes not due). Each lane's command is bit for bit
+    its run's alone (:func:`tick`)."""
     forces(sys, t, y, p, w, dy, stage2)
     for l in range(due.shape[0]):
         if due[l] != 0.0:

@@ -20,8 +20,8 @@ sensors and computes a command (:func:`exoarm.physics.sampled.tick`); the comman
 tick ``k - delay`` goes into the row's ``HOLD`` slots, which the right-hand side applies
 until the next tick, and f at the tick is evaluated again with it (the step-size
 control goes on). The lanes whose step ended on a tick take it together after the step
-(:func:`exoarm.physics.sampled.tick_lanes`); a tick at the start of a segment is taken
-by its lane alone. Each lane keeps its delay line and encoder readings in ``DS``.
+(:func:`exoarm.physics.sampled.tick_lanes`); a tick at the start of a row or of a
+segment is taken by its lane alone. Each lane keeps its delay line and encoder readings in ``DS``.
 
 The run's arithmetic is the same in every mode, so a row's metrics and counters are
 bit for bit the same alone, in a batch, in any lane.
@@ -84,13 +84,15 @@ from exoarm.simulation.systems import (
 from exoarm.simulation.tableau import method_constants
 
 # per-lane numbers (columns of the ``LS`` array); RETICK: 1.0 where the lane's step has
-# just ended on a tick not yet taken (:func:`_take_ticks`)
+# just ended on a tick not yet taken, -1.0 (until the lane is ended, in the same step)
+# where f was not admissible there (:func:`_take_ticks`)
 ROW, T, T1, ABSH, HMAX, DONE, NOFAILED, RETRY, STEPS, STAGE, SUB_LEFT, HFIX, TARGET, TICK, \
     WAITING, RETICK = range(16)
 NLS = 16
 NK = MAX_STAGES + 1
 # per-lane numbers of a sampled loop (rows of ``DS``): the last encoder readings, the
-# measured state, the last command (U, u_C, law rate per joint), then the delay line,
+# measured state of a tick taken by the lane alone (scratch), the last command (U, u_C,
+# law rate per joint), then the delay line,
 # (delay + 1) commands (U, u_C per joint) by tick modulo delay + 1
 DS_PREV, DS_YM = 0, MAX_JOINTS
 DS_CMD = DS_YM + MAX_STATE
