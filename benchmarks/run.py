@@ -102,29 +102,29 @@ def _median(f, repeat: int) -> tuple[float, float]:
     return statistics.median(times), min(times)
 
 
-def _interleaved(base, case, rounds: int,
-                 per_round: int) -> tuple[float, float, float, float]:
-    """(median, min of base; median, min of case): ``rounds`` times one base call
-    then ``per_round`` case calls, so that both see the machine's drift alike (it moves
-    by tens of per cent within minutes on the development machine)."""
+def _rounds(base, case, rounds: int, per_round: int) -> tuple[list[float], list[float]]:
+    """The times of ``rounds`` times one base call then ``per_round`` case calls (base
+    times, case times), so that both see the machine's drift alike (it moves by tens of
+    per cent within minutes on the development machine)."""
     tb, tc = [], []
     for _ in range(rounds):
         tb.append(_median(base, 1)[0])
         tc += [_median(case, 1)[0] for _ in range(per_round)]
+    return tb, tc
+
+
+def _interleaved(base, case, rounds: int,
+                 per_round: int) -> tuple[float, float, float, float]:
+    """(median, min of base; median, min of case) of :func:`_rounds`."""
+    tb, tc = _rounds(base, case, rounds, per_round)
     return statistics.median(tb), min(tb), statistics.median(tc), min(tc)
 
 
 def _paired(base, case, rounds: int) -> tuple[float, float, list[float]]:
-    """(median, min of case; case / base of each round): ``rounds`` times one base call
-    then one case call, so that each ratio compares two calls a few seconds apart (the
-    machine's speed drifts by tens of per cent within minutes, see :func:`_interleaved`)."""
-    tc, ratios = [], []
-    for _ in range(rounds):
-        b = _median(base, 1)[0]
-        c = _median(case, 1)[0]
-        tc.append(c)
-        ratios.append(c / b)
-    return statistics.median(tc), min(tc), ratios
+    """(median, min of case; case / base of each round) of :func:`_rounds` with one case
+    call a round, so that each ratio compares two calls a few seconds apart."""
+    tb, tc = _rounds(base, case, rounds, 1)
+    return statistics.median(tc), min(tc), [c / b for b, c in zip(tb, tc, strict=True)]
 
 
 # The absolute targets were set on a day when (c) took this long (docs/performance.md,
