@@ -27,7 +27,8 @@ Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for bot
     rtol = atol = 1e-6, and (for the dependence on the tolerance) at 1e-7, 1e-8, 1e-10;
     and in a batch of 256 runs in lanes against the same batch continuous;
 
-and prints each time with the ratio (c)/(a). Compilation is measured apart, in fresh
+and prints each time with the ratio (c)/(a) at the end (each phase on stderr as it
+starts). Compilation is measured apart, in fresh
 processes: ``exoarm.load_model`` (which compiles nothing), one ``exoarm.simulate`` with
 an empty kernel cache (compiles what a single run needs), the same with the cache it
 left (load only), and the batch kernels (SIMD lanes) on top.
@@ -102,6 +103,15 @@ def _median(f, repeat: int) -> tuple[float, float]:
     return statistics.median(times), min(times)
 
 
+_T0 = time.perf_counter()
+
+
+def _step(text: str) -> None:
+    """Where the bench is, on stderr (the table comes at the end, on stdout)."""
+    print(f"bench: {text} ({time.perf_counter() - _T0:.0f} s so far)", file=sys.stderr,
+          flush=True)
+
+
 def _rounds(base, case, rounds: int, per_round: int) -> tuple[list[float], list[float]]:
     """The times of ``rounds`` times one base call then ``per_round`` case calls (base
     times, case times), so that both see the machine's drift alike (it moves by tens of
@@ -169,6 +179,8 @@ def main() -> None:
     args = parser.parse_args()
     rep = 3 if args.quick else 10
 
+    _step("starts in fresh processes: load_model, cold and cached simulate and command"
+          " (about 2 min)")
     with tempfile.TemporaryDirectory() as cache:
         load = min(_load_model_call(cache) for _ in range(3))
         cold, cold_batch, notice = _first_call(cache)
@@ -186,6 +198,7 @@ def main() -> None:
     overrides = {"controller.H1": gains[:, 0], "controller.H2": gains[:, 1]}
     exoarm.simulate_batch(model, {k: v[:2] for k, v in overrides.items()})
 
+    _step("(a) single runs and (c) the SciPy script, alternating")
     # (a) like for like with (c), each (c) among (a)s: the trajectory and the force
     # errors; then every metric
     c_med, c_min, a_med, a_min = _interleaved(lambda: paper_numpy.simulate(rtol=1e-6, atol=1e-6),
@@ -193,6 +206,7 @@ def main() -> None:
                                               max(3, rep // 2), 6)
     a_all, _ = _median(lambda: exoarm.simulate(model), rep * 3)
     r = exoarm.simulate(model)
+    _step("(b) batches of 500")
     b_med, b_min = _median(lambda: exoarm.simulate_batch(model, overrides, metrics="forces"),
                            max(1, rep // 3))
     b_all, _ = _median(lambda: exoarm.simulate_batch(model, overrides), max(1, rep // 3))
@@ -216,6 +230,7 @@ def main() -> None:
     def scipy() -> None:
         paper_numpy.simulate(rtol=1e-6, atol=1e-6)
 
+    _step("(d) the paper's optimization at 1e-6, 1e-7, 1e-8, each after a run of (c)")
     # (d) at 1e-6 and 1e-8, each run after a run of (c): the targets in units of (c)
     d_med, d_min, d_ratios = _paired(scipy, paper_optimization, max(3, rep // 3))
     d_fine = {}
@@ -223,6 +238,7 @@ def main() -> None:
         d_fine[tol] = _paired(scipy, lambda m=m, tol=tol: paper_optimization(m, tol),
                               max(3, rep // 3) if tol == 1e-8 else max(1, rep // 5))
 
+    _step("(e) the tuned comparison")
     from exoarm.reports.compare import LIBRARY, compare
 
     converged = finer[1e-8]
@@ -234,8 +250,10 @@ def main() -> None:
     e_time = time.perf_counter() - t0
     e_base = (e_base + _median(scipy, 1)[0]) / 2  # (c) just before and just after
 
+    _step("(f) a robustness study here and on a LocalCluster")
     f_local, f_cluster = _cluster_overhead(model)
 
+    _step("(g) the 1 kHz loop against the continuous one")
     # (g) the controller at 1 kHz with one sample of delay against the continuous loop,
     # at the same tolerance (the same model otherwise)
     sampled = model.with_overrides({"control_loop.rate_hz": 1000.0,
