@@ -76,3 +76,51 @@ def test_a_worker_killed_mid_study_leaves_the_same_results(paper, client):
     runner.join(timeout=300)
     assert not runner.is_alive()
     assert result["b"].metrics == here.metrics
+
+
+def test_chunks_hold_at_least_64_runs_about_two_a_worker():
+    from exoarm.simulation.cluster import CHUNK, split
+
+    for n in (1, 63, 64, 65, 127, 128, 130, 300, 4096, 10_001):
+        for workers in (1, 2, 3, 16):
+            parts = split(list(range(n)), workers)
+            sizes = [len(p) for p in parts]
+            assert [x for p in parts for x in p] == list(range(n))  # all, in order
+            assert min(sizes) >= min(n, CHUNK) and max(sizes) - min(sizes) <= 1
+            assert len(parts) <= 2 * workers
+    assert [len(p) for p in split(list(range(130)), 2)] == [65, 65]
+    assert [len(p) for p in split(list(range(4096)), 2)] == [1024] * 4
+
+
+@pytest.mark.parametrize("answer", [None, b"HTTP/1.0 200 OK\r\n\r\n<html>" + b"x" * 200])
+def test_a_service_that_is_not_dask_is_one_line_in_bounded_time(monkeypatch, answer):
+    # one that takes the connection and says nothing, one that answers as a web server
+    import socket
+
+    import exoarm.simulation.cluster as C
+    from exoarm.errors import ExoarmError
+
+    monkeypatch.setattr(C, "DEADLINE", 3.0)
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen()
+    held = []
+
+    def serve():
+        while True:
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                return
+            held.append(conn)
+            if answer:
+                conn.sendall(answer)
+
+    threading.Thread(target=serve, daemon=True).start()
+    t0 = time.perf_counter()
+    try:
+        with pytest.raises(ExoarmError, match="no Dask scheduler answers there") as err:
+            C.connect(f"tcp://127.0.0.1:{server.getsockname()[1]}")
+    finally:
+        server.close()
+    assert time.perf_counter() - t0 < 10.0 and "\n" not in str(err.value)

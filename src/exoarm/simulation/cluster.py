@@ -11,8 +11,8 @@ still finishes with the same results. Dask is optional: ``pip install -e
 
 from __future__ import annotations
 
-import math
 import os
+import threading
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -21,6 +21,7 @@ from exoarm.errors import ExoarmError
 CHUNK = 64          # runs per task, at least
 ENV = "EXOARM_SCHEDULER"
 CONNECT_TIMEOUT = "10s"
+DEADLINE = 20.0     # s, for the whole handshake
 
 
 def connect(address: str | None = None) -> Any:
@@ -34,11 +35,27 @@ def connect(address: str | None = None) -> Any:
     except ImportError:
         raise ExoarmError(f"--scheduler {address}: Dask is not installed (in exoarm's "
                           "folder: .venv/bin/pip install -e \".[cluster]\")") from None
-    try:
-        return Client(address, timeout=CONNECT_TIMEOUT)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise ExoarmError(f"--scheduler {address}: no Dask scheduler answers there "
-                          f"({type(exc).__name__}, {CONNECT_TIMEOUT} timeout)") from None
+    # in a thread with a deadline: a service that is not Dask's may take the connection
+    # and never answer (an HTTP server), or answer bytes Dask reads as a frame length
+    got: dict[str, Any] = {}
+
+    def attempt() -> None:
+        try:
+            got["client"] = Client(address, timeout=CONNECT_TIMEOUT)
+        except BaseException as exc:  # noqa: BLE001 (reported below, as one line)
+            got["error"] = exc
+
+    thread = threading.Thread(target=attempt, daemon=True)
+    thread.start()
+    thread.join(DEADLINE)
+    if "client" in got:
+        return got["client"]
+    exc = got.get("error")
+    why = (f"no answer in {DEADLINE:.0f} s" if exc is None
+           else f"{type(exc).__name__}, {CONNECT_TIMEOUT} timeout"
+           if isinstance(exc, OSError | TimeoutError | ValueError)
+           else f"what answers does not speak Dask's protocol: {type(exc).__name__}")
+    raise ExoarmError(f"--scheduler {address}: no Dask scheduler answers there ({why})")
 
 
 def _chunk(model: Any, rows: list[dict[str, Any]], metrics: str) -> Any:
@@ -57,6 +74,14 @@ def _chunk(model: Any, rows: list[dict[str, Any]], metrics: str) -> Any:
     return simulate_batch(model, rows, workers=threads, metrics=metrics)
 
 
+def split(rows: list[Any], workers: int) -> list[list[Any]]:
+    """The rows in about two chunks per worker, in order, each of at least
+    :data:`CHUNK` rows (all in one where there are fewer), their sizes within one."""
+    n = len(rows)
+    k = max(1, min(n // CHUNK, 2 * workers))
+    return [rows[i * n // k:(i + 1) * n // k] for i in range(k)]
+
+
 def run_batch(client: Any, model: Any, rows: Sequence[dict[str, Any]], metrics: str,
               progress: Callable[[int], None] | None = None) -> Any:
     """:func:`simulate_batch` of ``rows`` on the cluster; a BatchResult in row order."""
@@ -65,8 +90,7 @@ def run_batch(client: Any, model: Any, rows: Sequence[dict[str, Any]], metrics: 
     from exoarm.simulation.result import BatchResult
 
     workers = max(1, len(client.scheduler_info().get("workers", {})))
-    size = max(CHUNK, math.ceil(len(rows) / (2 * workers)))
-    chunks = [list(rows[i:i + size]) for i in range(0, len(rows), size)]
+    chunks = split(list(rows), workers)
     # the model goes with each task (a few kB): nothing a dying worker could take along
     futures = [client.submit(_chunk, model, c, metrics, pure=False) for c in chunks]
     index = {f.key: k for k, f in enumerate(futures)}
