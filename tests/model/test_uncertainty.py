@@ -69,3 +69,12 @@ def test_a_field_uncertain_twice_is_refused(paper):
     e = {"path": "cuffs.1.K", "distribution": "uniform", "spread": 0.1, "relative": True}
     with pytest.raises(exoarm.ModelError, match="uncertainty.2.path: 'cuffs.1.K' is uncertain"):
         _with(paper, e, e)
+
+
+def test_a_field_of_the_sampled_loop_left_at_its_default_can_be_uncertain(paper):
+    raw = paper.with_overrides({"control_loop.rate_hz": 1000.0}).to_mapping()
+    assert "bias" not in raw["control_loop"]  # the file leaves defaults out
+    raw["uncertainty"] = [{"path": "control_loop.bias", "distribution": "normal",
+                           "std": 0.1}]
+    model = build_model(raw, origin="test")
+    assert model.uncertainty[0].nominal == 0.0

@@ -117,3 +117,50 @@ def test_a_sample_the_model_rejects_fails_alone_and_the_store_knows_the_spread(p
     b = robustness(wide, samples=5, seed=0, store=db)
     assert a["controllers"]["hybrid"]["values"] != b["controllers"]["hybrid"]["values"]
     assert b == robustness(wide, samples=5, seed=0)
+
+
+def test_every_controller_is_checked_before_anything_runs(paper, tmp_path, monkeypatch):
+    import pytest
+
+    import exoarm.reports.robustness as R
+    from exoarm.errors import ModelError
+
+    simulated = []
+    monkeypatch.setattr(R, "simulate_batch", lambda *a, **kw: simulated.append(1))
+    gains = _model(paper, [{"path": "controller.H1", "distribution": "uniform",
+                            "spread": 0.1, "relative": True}])
+    db = tmp_path / "r.sqlite"
+    with pytest.raises(ModelError, match=r"--controllers pd-gravity: .*controller\.H1"):
+        robustness(gains, ["hybrid", "pd-gravity"], samples=4, store=db)
+    with pytest.raises(ModelError, match="nosuch"):
+        robustness(_model(paper), ["hybrid", "nosuch"], samples=4, store=db)
+    assert simulated == [] and not db.exists()
+
+
+def test_a_short_last_chunk_of_a_store_goes_with_the_one_before(paper, tmp_path, monkeypatch):
+    import exoarm.reports.robustness as R
+
+    model = _model(paper.with_overrides({"scenario.T": 0.1}))
+    sizes = []
+    real = R.simulate_batch
+
+    def counting(m, rows, **kw):
+        sizes.append(len(rows))
+        return real(m, rows, **kw)
+
+    monkeypatch.setattr(R, "simulate_batch", counting)
+    monkeypatch.setattr(R, "STORE_CHUNK", 8)
+    monkeypatch.setattr(R, "CHUNK", 4)
+    robustness(model, samples=19, seed=0, store=tmp_path / "a.sqlite")
+    robustness(model, samples=20, seed=0, store=tmp_path / "b.sqlite")
+    assert sizes == [8, 11, 8, 8, 4]
+
+
+def test_other_seeds_draw_other_sensor_noise(paper):
+    from exoarm.model.uncertainty import sample_model
+
+    noisy = _model(paper.with_overrides({"control_loop.rate_hz": 1000.0,
+                                         "control_loop.noise_std": 0.1}))
+    seeds = [[r["control_loop.seed"] for r in sample_model(noisy, 6, s)] for s in (0, 1)]
+    assert len(set(seeds[0]) | set(seeds[1])) == 12  # no stream shared within or across
+    assert [r["control_loop.seed"] for r in sample_model(noisy, 3, 1)] == seeds[1][:3]

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Callable, Mapping
+from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
@@ -437,6 +438,9 @@ def _uncertainty(raw: Mapping[str, Any], model: Model, origin: str) -> tuple[Any
 
     certain = {k: v for k, v in raw.items() if k != "uncertainty"}
     mapping = model.to_mapping()
+    cl = model.control_loop
+    if cl.discrete:  # the file leaves its defaults out; a sampled loop has every field
+        mapping["control_loop"] = {f.name: getattr(cl, f.name) for f in fields(cl)}
 
     def lookup(path: str) -> Any:
         node: Any = mapping

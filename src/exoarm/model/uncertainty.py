@@ -202,11 +202,13 @@ def sample(uncertainty: Sequence[Uncertainty], n: int, seed: int) -> list[dict[s
 
 def sample_model(model: Any, n: int, seed: int) -> list[dict[str, float]]:
     """:func:`sample` of the model's entries; where the model's sampled loop has sensor
-    noise, sample i also draws its own noise (``control_loop.seed`` + i), so that the
-    spread includes the noise's and every controller still sees the same set."""
+    noise, sample i also draws its own noise (a ``control_loop.seed`` drawn from the
+    model's, ``seed`` and i), so that the spread includes the noise's, sets of other
+    seeds see other noise, and every controller still sees the same set."""
     rows = sample(model.uncertainty, n, seed)
     cl = model.control_loop
     if cl.discrete and cl.noise_std > 0.0:
         for i, row in enumerate(rows):
-            row["control_loop.seed"] = (cl.seed + i) % MAX_SEED
+            state = np.random.SeedSequence([cl.seed, seed, i]).generate_state(1, np.uint64)
+            row["control_loop.seed"] = int(state[0] % np.uint64(MAX_SEED))
     return rows

@@ -23,6 +23,7 @@ from exoarm.optimization.objectives import metric_value
 from exoarm.progress import QUIET, Progress
 from exoarm.reports.compare import with_controller
 from exoarm.resources import require_rows
+from exoarm.simulation.cluster import CHUNK
 from exoarm.simulation.simulate import simulate_batch
 
 # the metrics reported, by objective name (exoarm.optimization.objectives), larger worse
@@ -83,10 +84,18 @@ def robustness(model: Model, controllers: Sequence[str] | None = None, *, sample
                                             "bounds": u.bounds, "nominal": u.nominal}
                                            for u in model.uncertainty],
                            "metrics": list(metric_names(model)), "controllers": {}}
-    for k, c in enumerate(names, 1):
+    per = {}  # every controller and its gains checked before anything runs
+    for c in names:
         m = with_controller(certain, c)
         if gains and c in gains:
             m = m.with_overrides({f"controller.{p}": v for p, v in gains[c].items()})
+        try:  # each uncertain field must be one of this controller's model too
+            m.with_overrides({u.path: u.nominal for u in model.uncertainty})
+        except ModelError as exc:
+            raise ModelError(f"--controllers {c}: the [[uncertainty]] entries do not fit "
+                             f"it: {exc}") from None
+        per[c] = m
+    for k, (c, m) in enumerate(per.items(), 1):
         values, status, messages = _run(m, rows, metric_names(model), workers, client, store,
                               {"entries": out["uncertainty"], "seed": seed},
                               progress, f"{phase or f'robustness {k}/{len(names)}'} ({c})")
@@ -103,7 +112,8 @@ def robustness(model: Model, controllers: Sequence[str] | None = None, *, sample
     return out
 
 
-STORE_CHUNK = 256  # samples per committed chunk with a store
+STORE_CHUNK = 256  # samples per committed chunk with a store (a last one under
+# cluster.CHUNK joins the one before)
 
 
 def _run(model: Model, rows: list[dict[str, float]], names: Sequence[str],
@@ -133,11 +143,13 @@ def _run(model: Model, rows: list[dict[str, float]], names: Sequence[str],
         todo = [i for i in range(n) if i not in known]
     else:
         todo = list(range(n))
-    size = STORE_CHUNK if db is not None else max(1, len(todo))
+    starts = list(range(0, len(todo), STORE_CHUNK if db is not None else max(1, len(todo))))
+    if len(starts) > 1 and len(todo) - starts[-1] < CHUNK:
+        starts.pop()  # a short last chunk goes with the one before (a cluster's task)
     try:
         with progress.phase(phase_name, len(todo)) as phase:
-            for start in range(0, len(todo), size):
-                chunk = todo[start:start + size]
+            for start, end in zip(starts, [*starts[1:], len(todo)][:len(starts)], strict=True):
+                chunk = todo[start:end]
                 b = _batch(model, [rows[i] for i in chunk], workers, client,
                            lambda d, s=start: phase.update(s + d))
                 for j, i in enumerate(chunk):
