@@ -27,7 +27,11 @@ def test_parsing_and_the_statistics():
         with pytest.raises(exoarm.ModelError, match="--objective"):
             parse_objective(bad, 4)
     runs = [{"rms_eF": [0, 0, 0, float(v)]} for v in range(1, 101)]  # 1..100 N
-    assert Objective("", ((1.0, "rms_eF4"),), ("p95",)).over_samples(runs)[0] == 96.0
+    p95 = Objective("", ((1.0, "rms_eF4"),), ("p95",))
+    assert p95.over_samples(runs)[0] == np.quantile(np.arange(1.0, 101.0), 0.95) == 95.05
+    # four failed of 100 (+inf): the 95 % point still lies between finite ones; five: no
+    assert p95.over_samples([*runs[:96], *[None] * 4])[0] == 95.05
+    assert p95.over_samples([*runs[:95], *[None] * 5])[0] == np.inf
     assert Objective("", ((1.0, "rms_eF4"),), ("median",)).over_samples(runs)[0] == 50.5
     assert Objective("", ((1.0, "rms_eF4"),), ("worst",)).over_samples(runs)[0] == 100.0
     assert Objective("", ((1.0, "rms_eF4"),), ("mean",)).over_samples(

@@ -34,6 +34,15 @@ _TERM = re.compile(r"^\s*(?:([0-9.eE+-]+)\s*\*\s*)?(?:(median|mean|worst|p\d{1,2
                    r"([A-Za-z_][A-Za-z0-9_]*)\s*\)|([A-Za-z_][A-Za-z0-9_]*))\s*$")
 
 
+def quantile(values: Any, q: float) -> float:
+    """The q-quantile of ``values``, linear between the order statistics at (n - 1) q
+    (NumPy's default, as ``exoarm robustness`` reports it), +inf where either of them is
+    +inf (a failed run) instead of NumPy's nan."""
+    v = np.sort(np.asarray(values, dtype=float))
+    above = v[int(np.ceil((len(v) - 1) * q))]  # the upper of the two order statistics
+    return float(above) if np.isinf(above) else float(np.quantile(v, q))
+
+
 @dataclass(frozen=True)
 class Objective:
     """A weighted sum of named metrics; ``terms`` is ((weight, name), ...)."""
@@ -64,7 +73,7 @@ class Objective:
             elif agg == "worst":
                 x = float(np.max(v))
             else:
-                x = float(np.quantile(v, int(agg[1:]) / 100, method="higher"))
+                x = quantile(v, int(agg[1:]) / 100)
             parts[f"{agg}({name})"] = x
             total += w * x
         return (float(total) if np.isfinite(total) else float("inf")), parts

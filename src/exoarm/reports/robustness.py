@@ -19,7 +19,7 @@ import numpy as np
 from exoarm.errors import ModelError
 from exoarm.model.params import Model
 from exoarm.model.uncertainty import sample_model
-from exoarm.optimization.objectives import metric_value
+from exoarm.optimization.objectives import metric_value, quantile
 from exoarm.progress import QUIET, Progress
 from exoarm.reports.compare import with_controller
 from exoarm.resources import require_rows
@@ -204,8 +204,8 @@ def _stats(values: Sequence[float]) -> dict[str, float]:
     x = x[np.isfinite(x)]
     if x.size == 0:
         return {"median": math.nan, "q05": math.nan, "q95": math.nan, "worst": math.nan}
-    return {"median": float(np.median(x)), "q05": float(np.quantile(x, 0.05)),
-            "q95": float(np.quantile(x, 0.95)), "worst": float(np.max(x))}
+    return {"median": float(np.median(x)), "q05": quantile(x, 0.05),
+            "q95": quantile(x, 0.95), "worst": float(np.max(x))}
 
 
 def table(result: dict[str, Any]) -> list[str]:
