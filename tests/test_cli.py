@@ -113,7 +113,16 @@ def test_huge_requests_are_one_line_errors(tmp_path):
                         (("optimize", "--vars", "controller.H1=1:500,controller.H2=1:500",
                           "--landscape", "100000000"), "--landscape 100000000"),
                         (("optimize", "--vars", "controller.H1=1:500", "--np", "1000000000"),
-                         "--np x (--generations + 1)")]:
+                         "--np x (--generations + 1)"),
+                        # the figures' signals are counted before the run (30,000 s: 24
+                        # GiB with them), and the comparison's final runs before tuning
+                        (("simulate", "--set", "scenario.T=3e5"),
+                         "scenario.T / solver.dt: 300,000,001 output samples and their"),
+                        (("compare", "--tune", "--budget", "100", "--controllers", "hybrid",
+                          "--set", "scenario.T=1e9"),
+                         "scenario.T / solver.dt: 1,000,000,000,001 output samples and"),
+                        (("compare", "--set", "scenario.T=1e9"), "scenario.T / solver.dt: 6 "
+                         "runs of 1,000,000,000,001 output samples and their signals")]:
         p = run(*args, cwd=tmp_path)
         assert p.returncode == 2, p.stderr
         lines = p.stderr.strip().splitlines()
@@ -144,3 +153,43 @@ def test_the_version_is_the_projects():
 
     project = tomllib.loads((Path(__file__).parents[1] / "pyproject.toml").read_text())
     assert exoarm.__version__ == project["project"]["version"]
+
+
+def test_sigterm_while_the_run_folder_is_written_leaves_the_old_one(tmp_path, monkeypatch,
+                                                                    capsys):
+    # ``timeout`` or a batch system's limit sends SIGTERM; the half-written folder goes
+    import os
+    import signal
+
+    import exoarm.figures
+    from exoarm.cli import main
+
+    out = tmp_path / "run"
+    assert main(["simulate", "--set", "scenario.T=0.2", "--no-figures", "--out",
+                 str(out)]) == 0
+    before = (out / "summary.json").read_text()
+
+    def killed(result, folder):
+        (folder / "fig3.png").write_text("half")
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    monkeypatch.setattr(exoarm.figures, "save_figures", killed)
+    assert main(["simulate", "--set", "scenario.T=0.2", "--out", str(out)]) == 143
+    assert capsys.readouterr().err.strip().splitlines()[-1] == "exoarm: terminated"
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["run"]  # no temp folder left
+    assert (out / "summary.json").read_text() == before
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # as it was
+
+
+def test_running_out_of_memory_anyway_is_one_line(tmp_path, monkeypatch, capsys):
+    import exoarm.simulation.simulate as S
+    from exoarm.cli import main
+
+    def short_of_memory(model):
+        raise MemoryError("Unable to allocate 1.79 GiB")
+
+    monkeypatch.setattr(S, "simulate", short_of_memory)
+    assert main(["simulate", "--out", str(tmp_path / "run")]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("exoarm: error: out of memory")
+    assert "1.79 GiB" in lines[0] and not (tmp_path / "run").exists()

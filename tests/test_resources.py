@@ -79,3 +79,35 @@ def test_cores_are_those_this_process_may_run_on():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.split()
     assert int(out[0]) == 1 < int(out[1])  # a container's or taskset's one core
+
+
+def test_a_cgroup_limit_counts_and_max_means_none(monkeypatch):
+    import exoarm.resources as res
+
+    files = {"/sys/fs/cgroup/memory.max": "1073741824\n",
+             "/sys/fs/cgroup/memory.current": "268435456\n"}
+    monkeypatch.setattr(res, "_read", files.get)
+    assert res._cgroup_bytes() == 3 * 2**28
+    assert res.available_bytes() <= 3 * 2**28
+    files["/sys/fs/cgroup/memory.max"] = "max\n"
+    assert res._cgroup_bytes() == 1 << 62
+
+
+def test_an_address_space_limit_refuses_what_would_not_fit_in_it(tmp_path):
+    # under ``ulimit -v`` a grid that the machine's free memory would hold is refused
+    # before it is allocated, as one line, instead of a MemoryError traceback
+    import resource
+    import subprocess
+    import sys
+
+    def limit():
+        # 2.1 GiB: where the grid's 1.79 GiB array failed with a traceback before
+        resource.setrlimit(resource.RLIMIT_AS, (int(2.1 * 2**30),) * 2)
+
+    p = subprocess.run([sys.executable, "-m", "exoarm.cli", "simulate", "--no-figures",
+                        "--set", "scenario.T=30000", "--out", str(tmp_path / "r")],
+                       capture_output=True, text=True, timeout=300, preexec_fn=limit)
+    lines = p.stderr.strip().splitlines()
+    assert p.returncode == 2 and len(lines) == 1, p.stderr
+    assert "scenario.T / solver.dt" in lines[0] and "would need" in lines[0]
+    assert not (tmp_path / "r").exists()

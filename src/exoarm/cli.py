@@ -61,10 +61,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from exoarm.figures import save_figures
     from exoarm.model.load import load_model
     from exoarm.runfolder import run_folder, write_json
-    from exoarm.simulation.simulate import simulate
+    from exoarm.simulation.simulate import require_outputs, simulate
 
     model = load_model(args.model, _overrides(args.set))
     out = _out(args, Path("runs") / model.name)
+    require_outputs([model], signals=args.csv or not args.no_figures)
     result = simulate(model)
     summary = result.summary()
     with run_folder(out) as tmp:
@@ -467,18 +468,43 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM (``kill``, ``timeout``, a batch system's time limit), raised where Python
+    runs next, so that a run folder being written is removed as on Ctrl-C."""
+
+
+def _terminate(signum: int, frame: Any) -> NoReturn:  # noqa: ARG001
+    raise _Terminated
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``exoarm`` command."""
+    import signal
+
     args = build_parser().parse_args(argv)
+    try:
+        before = signal.signal(signal.SIGTERM, _terminate)
+    except ValueError:  # not the main thread: leave signals alone
+        before = None
     try:
         _check_common(args)
         return args.func(args)
     except ExoarmError as exc:
         print(f"exoarm: error: {exc}", file=sys.stderr)
         return 2
+    except MemoryError as exc:  # what the checks before the work could not foresee
+        print(f"exoarm: error: out of memory ({exc or 'MemoryError'}); ask for less "
+              "(scenario.T / solver.dt, --samples, --budget)", file=sys.stderr)
+        return 2
+    except _Terminated:
+        print("exoarm: terminated", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print("exoarm: interrupted", file=sys.stderr)
         return 130
+    finally:
+        if before is not None:
+            signal.signal(signal.SIGTERM, before)
 
 
 if __name__ == "__main__":

@@ -27,19 +27,65 @@ def cores() -> int:
 
 
 def available_bytes() -> int:
-    """Memory this process may still use, bytes: ``MemAvailable`` of ``/proc/meminfo``
-    where there is one, else the physical memory."""
+    """Memory this process may still use, bytes: the least of ``MemAvailable`` of
+    ``/proc/meminfo`` (else the physical memory), what its cgroup's limit leaves (a
+    container's ``--memory``, a batch system's job) and what its address-space limit
+    leaves (``ulimit -v``)."""
+    return min(_system_bytes(), _cgroup_bytes(), _rlimit_bytes())
+
+
+def _read(path: str) -> str | None:
     try:
-        with open("/proc/meminfo", encoding="ascii") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
-        pass
+        with open(path, encoding="ascii") as f:
+            return f.read()
+    except (OSError, UnicodeDecodeError):
+        return None
+
+
+def _kib_field(text: str | None, name: str) -> int | None:
+    """``name:   123 kB`` of a /proc file, bytes."""
+    for line in (text or "").splitlines():
+        if line.startswith(name + ":"):
+            return int(line.split()[1]) * 1024
+    return None
+
+
+def _system_bytes() -> int:
+    have = _kib_field(_read("/proc/meminfo"), "MemAvailable")
+    if have is not None:
+        return have
     try:
         return int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
     except (ValueError, OSError, AttributeError):
         return 1 << 62
+
+
+def _cgroup_bytes() -> int:
+    """The cgroup's limit less its usage (v2, then v1), or no limit."""
+    for limit, usage in (("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory.current"),
+                         ("/sys/fs/cgroup/memory/memory.limit_in_bytes",
+                          "/sys/fs/cgroup/memory/memory.usage_in_bytes")):
+        lim, use = _read(limit), _read(usage)
+        if lim is None or use is None or not lim.strip().isdigit():
+            continue  # absent, or "max"
+        room = int(lim) - int(use.strip() or 0)
+        if int(lim) < 1 << 60:  # v1 writes a huge number for no limit
+            return max(0, room)
+    return 1 << 62
+
+
+def _rlimit_bytes() -> int:
+    """The soft address-space limit less the address space in use, or no limit."""
+    try:
+        import resource
+
+        soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+    except (ImportError, OSError, ValueError):
+        return 1 << 62
+    if soft == resource.RLIM_INFINITY or soft < 0:
+        return 1 << 62
+    used = _kib_field(_read("/proc/self/status"), "VmSize") or 0
+    return max(0, soft - used)
 
 
 def size_text(nbytes: float) -> str:

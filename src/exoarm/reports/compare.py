@@ -36,7 +36,7 @@ from exoarm.optimization.objectives import (
 from exoarm.progress import QUIET, Progress
 from exoarm.resources import require_rows
 from exoarm.simulation.result import SimulationResult
-from exoarm.simulation.simulate import simulate_many
+from exoarm.simulation.simulate import require_outputs, simulate_many
 
 LIBRARY = ("hybrid", "force-velocity", "pd-gravity", "impedance", "transparent", "admittance")
 SCENARIOS = ("step", "minimum-jerk", "sinusoid")
@@ -193,6 +193,7 @@ def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
                          "exoarm robustness for statistics over samples")
     base = with_scenario(model, scenario)
     models = {c: with_controller(base, c) for c in controllers}
+    require_outputs(list(models.values()), signals=True)  # the final runs, before tuning
     t0 = time.perf_counter()
     if tune and "BCMO" not in methods:
         raise ValueError("methods: BCMO gives the tuned gains, so it must be among them")

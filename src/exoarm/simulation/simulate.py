@@ -112,6 +112,28 @@ def simulate_many(models: Sequence[Model], *, check: bool = True,
     return _simulate_many(models, check, metrics, alone_in_lanes=True)
 
 
+def require_outputs(models: Sequence[Model], signals: bool = False) -> None:
+    """Refuse, with one line naming ``scenario.T / solver.dt``, runs whose output grids
+    (and with ``signals`` their output signals, what figures and CSV files draw on)
+    would not fit in memory together: before any of them runs."""
+    from exoarm.simulation.signals import N_CUFF_SIGNALS, N_JOINT_SIGNALS
+
+    total, most = 0.0, 0
+    for model in models:
+        N = int(round(model.scenario.T / model.solver.dt)) + 1
+        n, ny = model.n_joints, int(pack(model)[L.N_STATE])
+        held = 3 * n if model.control_loop.discrete else 0
+        # what _simulate_many allocates: the grid's times and outputs, its states and
+        # held commands; then the signals
+        total += 8.0 * N * (1 + 3 * n) + 8.0 * N * (ny + held)
+        if signals:
+            total += 16.0 * N * (N_CUFF_SIGNALS * len(model.cuffs) + N_JOINT_SIGNALS * n)
+        most = max(most, N)
+    runs = f"{len(models)} runs of " if len(models) > 1 else ""
+    require(total, f"scenario.T / solver.dt: {runs}{most:,} output samples"
+            + (" and their signals" if signals else ""))
+
+
 def _simulate_many(models: Sequence[Model], check: bool, metrics: str,
                    alone_in_lanes: bool) -> list[SimulationResult]:
     """:func:`simulate_many`; ``alone_in_lanes`` False keeps a run alone on the single
@@ -416,4 +438,4 @@ def _groups(model: Model, rows: list[dict[str, Any]],
     return [(loop_choice(models[k][0], P[models[k][1]]), np.array(v)) for k, v in keys.items()]
 
 
-__all__ = ["Metrics", "simulate", "simulate_batch", "simulate_many"]
+__all__ = ["Metrics", "require_outputs", "simulate", "simulate_batch", "simulate_many"]
