@@ -94,3 +94,17 @@ def test_a_compilation_inside_a_phase_is_left_out_of_its_time_left(monkeypatch):
         clock[0] += 10.0       # ... then 10 s for 10 runs: 1 run/s
         phase.update(20)
         assert phase.line().endswith(", 80 s left")  # not 400 s: 10 runs in 50 s
+
+
+def test_a_note_is_a_line_of_its_own_in_a_log_and_nothing_when_quiet():
+    out = io.StringIO()
+    with Progress(out, enabled=True).phase("BCMO", 10, "evaluations") as ph:
+        ph.note("BCMO generation 1/3: best 0.5 at controller.H1 = 101")
+    assert out.getvalue().splitlines() == [
+        "exoarm: BCMO: 10 evaluations",
+        "exoarm: BCMO generation 1/3: best 0.5 at controller.H1 = 101",
+        "exoarm: BCMO: 0 of 10 evaluations"]
+    quiet = io.StringIO()
+    with Progress(quiet, enabled=False).phase("BCMO", 10) as ph:
+        ph.note("anything")
+    assert quiet.getvalue() == ""

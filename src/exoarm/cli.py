@@ -167,7 +167,8 @@ def cmd_optimize(args: argparse.Namespace) -> int:
         best = ", ".join(f"{k} = {v!r}" for k, v in result.best.items())
         print(f"best {objective.text} = {result.best_objective:.6g} at {best} "
               f"({result.evaluations} evaluations, {result.simulated} simulated now, "
-              f"{result.wall_time:.1f} s)")
+              f"{result.wall_time:.1f} s" + (f", compiling {result.compile_time:.1f} s apart)"
+                                            if result.compile_time >= 0.05 else ")"))
         if check:
             value = (f"the run failed ({check['failed']})" if "failed" in check
                      else f"{objective.text} = {check['objective']:.6g}")

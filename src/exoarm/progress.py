@@ -37,13 +37,22 @@ def _duration(seconds: float) -> str:
 _OPEN: set[Phase] = set()  # the phases now running, for :func:`discount`
 
 
+_DISCOUNTED = [0.0]  # seconds left out so far in this process
+
+
 def discount(seconds: float) -> None:
     """Leave ``seconds`` (a compilation in the middle of a phase) out of the rate of
     every running phase, so that its time left is the work's."""
+    _DISCOUNTED[0] += seconds
     for phase in list(_OPEN):
         with phase._lock:
             if phase._first is not None:
                 phase._first = (phase._first[0] + seconds, phase._first[1])
+
+
+def discounted() -> float:
+    """Seconds left out by :func:`discount` so far in this process (compilations), s."""
+    return _DISCOUNTED[0]
 
 
 class Phase:
@@ -115,6 +124,18 @@ class Phase:
         if now - self._last >= self.owner.every and self.done < self.total:
             self._last = now
             self.owner.say(self.line(now))
+
+    def note(self, text: str) -> None:
+        """One line of news in the phase (a generation's best, say): above the bar on a
+        terminal, else ``exoarm: text``."""
+        if not self.owner.enabled:
+            return
+        if self._bar is not None:
+            from rich.markup import escape
+
+            self._bar.console.print(escape(text))
+        else:
+            self.owner.say(text)
 
     def line(self, now: float | None = None) -> str:
         """The phase as one line: counts and the time left (or taken, once done)."""

@@ -119,6 +119,34 @@ def test_a_repeated_point_is_copied_not_simulated(paper):
         assert np.all(r.F[where.ravel() == k] == f.metrics.rms_eF[3])
 
 
+def test_compilation_is_timed_apart_from_the_work(paper, monkeypatch):
+    # a compilation in the middle (here 0.3 s of sleep, reported as a compilation is)
+    # goes to compile_time, not to wall_time
+    import exoarm.optimization.tune as T
+    from exoarm.progress import discount
+
+    real = T.Evaluator.evaluate
+    first = []
+
+    def compiling_first(self, pts, **kw):
+        if not first:
+            first.append(1)
+            time.sleep(0.3)
+            discount(0.3)
+        return real(self, pts, **kw)
+
+    monkeypatch.setattr(T.Evaluator, "evaluate", compiling_first)
+    model = paper.with_overrides({"scenario.T": 0.2})
+    lines = []
+    t0 = time.perf_counter()
+    r = tune(model, parse_variables("controller.H1=1:500"), parse_objective("rms_eF4", 4),
+             np_=4, generations=1, seed=0, workers=1, progress=lines.append)
+    elapsed = time.perf_counter() - t0
+    assert r.compile_time == pytest.approx(0.3, abs=1e-9)
+    assert r.wall_time <= elapsed - 0.3 and r.summary()["compile_time_s"] == r.compile_time
+    assert len(lines) == 2 and lines[-1].startswith("BCMO generation 1/1: best ")
+
+
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
 def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path, sig):
     full = cli(*ARGS, "--store", str(tmp_path / "full.sqlite"), "--out",
@@ -163,7 +191,8 @@ def test_optimize_writes_its_run_folder(tmp_path):
     assert set(res["best"]) == {"controller.H1", "controller.H2"}
     assert res["evaluations"] == 18 and len(res["best_per_generation"]) == 3
     assert res["metrics"]["n_samples"] == 1001
-    assert "generation 2/2" in err and "left" in err  # progress lines
+    assert "exoarm: BCMO generation 2/2: best " in err  # each generation's best
+    assert res["compile_time_s"] >= 0.0 and res["wall_time_s"] > 0.0
     assert "exoarm: BCMO: 18 evaluations\n" in err  # the phases, in a log
     assert "exoarm: BCMO: 18 of 18 evaluations in " in err
     assert "exoarm: landscape 4 x 4: 16 of 16 runs in " in err

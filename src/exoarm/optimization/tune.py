@@ -3,7 +3,6 @@ with every evaluation stored and a run resumable after any interruption."""
 
 from __future__ import annotations
 
-import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
@@ -17,7 +16,7 @@ from exoarm.optimization.bcmo import BCMO
 from exoarm.optimization.evaluator import Evaluation, Evaluator
 from exoarm.optimization.objectives import Objective, Variable
 from exoarm.optimization.store import Store
-from exoarm.progress import QUIET, Progress
+from exoarm.progress import QUIET, Progress, discounted
 
 
 @dataclass(frozen=True)
@@ -40,7 +39,9 @@ class TuneResult:
     X, F : numpy.ndarray
         Every point and objective, in evaluation order.
     wall_time : float
-        Seconds of this call.
+        Seconds of this call, compilation left out, s.
+    compile_time : float
+        Seconds this call spent compiling kernels, s.
     """
 
     best: dict[str, float]
@@ -52,13 +53,14 @@ class TuneResult:
     X: np.ndarray = field(repr=False)
     F: np.ndarray = field(repr=False)
     wall_time: float = 0.0
+    compile_time: float = 0.0
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready summary (what ``--json`` prints)."""
         return {"best": self.best, "best_objective": self.best_objective,
                 "evaluations": self.evaluations, "simulated_now": self.simulated,
                 "best_per_generation": self.best_per_generation, "metrics": self.metrics,
-                "wall_time_s": self.wall_time}
+                "wall_time_s": self.wall_time, "compile_time_s": self.compile_time}
 
 
 def run_config(model: Model, variables: Sequence[Variable], objective: Objective, np_: int,
@@ -90,22 +92,23 @@ def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, n
     workers : int, optional
         Simulation processes (default all cores).
     progress : callable, optional
-        Receives one line per generation (default: print to stderr).
+        Receives one line per generation, its best so far (default: a line of
+        ``phases``).
     phases : Progress, optional
-        Shows the evaluations done and the time left (a bar on a terminal).
+        Shows the evaluations done and the time left (a bar on a terminal); the default
+        shows nothing.
 
     Returns
     -------
     TuneResult
     """
-    say = progress or (lambda line: print(line, file=sys.stderr, flush=True))
     cfg = run_config(model, variables, objective, np_, generations, seed)
     db = Store(store, cfg) if store else None
     known = db.load() if db else {}
     opt = BCMO([(v.low, v.high) for v in variables], np_=np_, generations=generations,
                seed=seed)
     total = np_ * (generations + 1)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), discounted()
     Xs: list[np.ndarray] = []
     Fs: list[np.ndarray] = []
     # every point evaluated in this run: BCMO clips its moves to the box, so it lands on
@@ -118,6 +121,7 @@ def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, n
     try:
         with Evaluator(model, variables, objective, workers) as ev, \
                 phases.phase("BCMO", total, "evaluations") as phase:
+            say = progress or phase.note
             while not opt.done:
                 pts = opt.ask()
                 vals = np.empty(len(pts))
@@ -161,15 +165,11 @@ def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, n
                 Fs.append(vals)
                 if len(opt.best_history) > ranked:  # a population was just ranked
                     ranked = len(opt.best_history)
-                    elapsed = time.perf_counter() - t0
-                    rate = elapsed / max(simulated, 1)
-                    left = rate * (total - done) if simulated else 0.0
                     x_best, f_best = opt.best
-                    where = ", ".join(f"{v.path}={xb:.4g}" for v, xb in zip(variables, x_best,
-                                                                            strict=True))
-                    say(f"generation {opt.generation}/{generations}  evaluations {done}/{total}"
-                        f"  best {f_best:.6g} at {where}  elapsed {elapsed:.1f} s"
-                        f"  left ~{left:.1f} s")
+                    where = ", ".join(f"{v.path} = {xb:.4g}"
+                                      for v, xb in zip(variables, x_best, strict=True))
+                    say(f"BCMO generation {opt.generation}/{generations}: best {f_best:.6g} "
+                        f"at {where}")
     finally:
         if db:
             db.close()
@@ -179,4 +179,6 @@ def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, n
                       best_per_generation=list(opt.best_history),
                       metrics=earlier[tuple(float(v) for v in x_best)].metrics,
                       X=np.vstack(Xs),
-                      F=np.concatenate(Fs), wall_time=time.perf_counter() - t0)
+                      F=np.concatenate(Fs),
+                      wall_time=time.perf_counter() - t0 - (discounted() - c0),
+                      compile_time=discounted() - c0)
