@@ -129,6 +129,10 @@ def test_huge_requests_are_one_line_errors(tmp_path):
         assert len(lines) == 1 and lines[0].startswith(f"exoarm: error: {field}")
         assert "would need" in lines[0] and "Traceback" not in p.stderr
     assert list(tmp_path.iterdir()) == []
+    # an option that would be ignored is refused: a landscape needs two variables
+    p = run("optimize", "--vars", "controller.H1=1:500", "--landscape", "10", cwd=tmp_path)
+    assert p.returncode == 2 and p.stderr.strip().splitlines() == [
+        "exoarm: error: --landscape: a landscape is drawn over two variables; --vars names 1"]
 
 
 def test_version_and_every_help_ends_with_an_example(tmp_path):

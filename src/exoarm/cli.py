@@ -128,6 +128,10 @@ def cmd_optimize(args: argparse.Namespace) -> int:
             raise ModelError(f"--vars {v.path}: not a numeric field of the model")
     if args.np < 2 or args.generations < 0:
         raise ModelError("--np must be >= 2 and --generations >= 0")
+    if args.landscape and len(variables) != 2:
+        raise ModelError(f"--landscape: a landscape is drawn over two variables; --vars "
+                         f"names {len(variables)}")
+    args.landscape = LANDSCAPE if args.landscape is None else args.landscape
     if args.landscape < 0 or args.landscape == 1:
         raise ModelError(f"--landscape: must be 0 (none) or >= 2, got {args.landscape}")
     require_rows(args.np * (args.generations + 1), "--np x (--generations + 1)")
@@ -180,6 +184,8 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     return 0
 
 
+LANDSCAPE = 25  # --landscape's default: a 25 x 25 grid for two variables
+
 TIGHT = 1e-8
 """The tolerance at which :func:`cmd_optimize` re-simulates a best point tuned at a
 looser one (the optimization study's converged tolerance for the paper's objective)."""
@@ -230,6 +236,10 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from exoarm.progress import Progress
     from exoarm.reports.compare import compare, table
 
+    if args.budget is not None and not args.tune:
+        raise ModelError("--budget: the evaluations of tuning, so only with --tune (without "
+                         "it each controller runs once, with its shipped gains)")
+    args.budget = 550 if args.budget is None else args.budget
     model = load_model(args.model, _overrides(args.set))
     names = [c.strip() for c in args.controllers.split(",") if c.strip()]
     out = _out(args, Path("runs") / f"compare-{model.name}")
@@ -390,7 +400,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="simulation processes (default all cores)")
     opt.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                      help="fixed model overrides, as for simulate")
-    opt.add_argument("--landscape", type=int, default=25, metavar="N",
+    opt.add_argument("--landscape", type=int, default=None, metavar="N",
                      help="for two variables, an N x N grid of the objective, N^2 more "
                           "simulations (default 25; 0: none)")
     opt.add_argument("--out", help="run folder (default runs/optimize-MODEL)")
@@ -412,7 +422,7 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--objective", default=None,
                      help="what tuning minimises and the table ranks by, as for optimize "
                           "(default the last cuff's RMS force error: rms_eF4 on paper2023)")
-    cmp.add_argument("--budget", type=int, default=550,
+    cmp.add_argument("--budget", type=int, default=None,
                      help="evaluations per tuning run, with --tune (default 550; at least 100: "
                           "BCMO's first population of 50 and one generation; rounded down "
                           "to a whole generation)")

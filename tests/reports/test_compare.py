@@ -84,6 +84,7 @@ def test_command_writes_the_table_json_and_figures(tmp_path):
     (("--controllers", "hybrid,nope"), "--controllers"),
     (("--controllers", "hybrid,hybrid"), "--controllers"),
     (("--tune", "--budget", "10"), "--budget"),
+    (("--budget", "600"), "--budget: the evaluations of tuning, so only with --tune"),
     (("--objective", "rms_eF9"), "--objective"),
 ])
 def test_bad_input_is_one_line(tmp_path, args, field):
