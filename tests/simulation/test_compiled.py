@@ -132,3 +132,24 @@ def test_the_cheap_key_of_arguments_tells_apart_what_numba_types_apart():
     # what the key cannot vouch for goes to Numba's typeof
     assert compiled._cheap_key((base, base.view(np.matrix))) is None
     assert compiled._cheap_key((np.float64(1.0),)) is None
+
+
+def test_a_long_compilation_says_every_few_seconds_how_far_it_is(monkeypatch, capsys):
+    import time
+
+    import exoarm.simulation.compiled as C
+
+    monkeypatch.setattr(C, "HEARTBEAT", 0.05)
+    monkeypatch.setattr(C, "quiet", False)
+    with C._heartbeat(lambda s: f"compiling the batch kernels: {s:.2f} s of about 40 s"):
+        time.sleep(0.33)
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) >= 2 and all(line.startswith("exoarm: compiling the batch kernels: ")
+                                   for line in lines)
+    seconds = [float(line.split(": ")[2].split()[0]) for line in lines]
+    assert seconds == sorted(seconds) and seconds[0] >= 0.05
+    time.sleep(0.12)  # and nothing once the compilation is over
+    monkeypatch.setattr(C, "quiet", True)
+    with C._heartbeat(lambda s: "never"):
+        time.sleep(0.12)
+    assert capsys.readouterr().err == ""

@@ -60,7 +60,8 @@ def run_hardware(model_name: str, controllers: dict[str, Any] | None, study: str
     rows: dict[str, Any] = {}
     for k, (label, c, gains, continuous) in enumerate(plan, 1):
         res = robustness(model, [c], samples=n, seed=0, gains={c: gains}, workers=workers,
-                         progress=progress, phase=f"hardware {k}/{len(plan)}"
+                         progress=progress, phase=f"hardware {k}/{len(plan)}, "
+                         + ("the paper's gains" if label == PAPER else "tuned")
                          )["controllers"][c]
         # one run each, on the lane kernel the study compiled (simulate_many borrows it)
         nominal = simulate_many([base.with_overrides({

@@ -14,8 +14,9 @@ import contextlib
 import json
 import math
 import sys
+import threading
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 import numba
@@ -138,6 +139,33 @@ def _without_loop_vectorizer() -> Iterator[None]:
             numba.core.config.LOOP_VECTORIZE = before
 
 
+HEARTBEAT = 10.0  # s between the lines of a long compilation
+
+
+@contextlib.contextmanager
+def _heartbeat(text: Callable[[float], str]) -> Iterator[None]:
+    """While the block runs, ``exoarm: text(seconds so far)`` on stderr every
+    :data:`HEARTBEAT` s (none if :data:`quiet`), so that a log shows a compilation of
+    a minute as it goes. Numba's compiler gives the GIL back as any Python code does."""
+    if quiet:
+        yield
+        return
+    stop = threading.Event()
+    t0 = time.perf_counter()
+
+    def beat() -> None:
+        while not stop.wait(HEARTBEAT):
+            print(f"exoarm: {text(time.perf_counter() - t0)}", file=sys.stderr, flush=True)
+
+    thread = threading.Thread(target=beat, daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
+
+
 def prepare(dispatcher: Any, args: tuple, what: str, sig: tuple | None = None) -> float:
     """Compile (or load) ``dispatcher`` for ``args``; returns the seconds it took.
 
@@ -167,7 +195,10 @@ def prepare(dispatcher: Any, args: tuple, what: str, sig: tuple | None = None) -
         print(f"exoarm: compiling the {what} kernels for these components "
               f"(first run only, about {estimate(kind):.0f} s)", file=sys.stderr,
               flush=True)
-    with linking_only(dispatcher.py_func), _without_loop_vectorizer():
+    about = estimate(kind)
+    with _heartbeat(lambda s: f"compiling the {what} kernels: {s:.0f} s of about "
+                    f"{about:.0f} s"), linking_only(dispatcher.py_func), \
+            _without_loop_vectorizer():
         dispatcher.compile(sig)
     seconds = time.perf_counter() - t0
     discount(seconds)  # not work: the running phases' time left leaves it out
