@@ -88,16 +88,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def cmd_optimize(args: argparse.Namespace) -> int:
-    import numpy as np
-
     from exoarm.model.load import load_model
-    from exoarm.optimization.evaluator import Evaluator
     from exoarm.optimization.objectives import parse_objective, parse_variables
-    from exoarm.optimization.plots import convergence_plot, landscape_plot
-    from exoarm.optimization.tune import tune
-    from exoarm.progress import Progress
     from exoarm.resources import require_rows
-    from exoarm.runfolder import run_folder, write_json
 
     model = load_model(args.model, _overrides(args.set))
     variables = parse_variables(args.vars, model)
@@ -139,9 +132,30 @@ def cmd_optimize(args: argparse.Namespace) -> int:
         require_rows(args.landscape ** 2 * (args.samples if objective.robust else 1),
                      f"--landscape {args.landscape}")
     out = _out(args, Path("runs") / f"optimize-{model.name}")
+    from exoarm.simulation.cluster import connect
+
+    client = connect(args.scheduler)
+    try:
+        return _optimize(args, model, variables, objective, out, client)
+    finally:
+        if client is not None:
+            client.close()
+
+
+def _optimize(args: argparse.Namespace, model: Any, variables: Any, objective: Any,
+              out: Path, client: Any) -> int:
+    """:func:`cmd_optimize` once its input is checked: tune, write, print."""
+    import numpy as np
+
+    from exoarm.optimization.evaluator import Evaluator
+    from exoarm.optimization.plots import convergence_plot, landscape_plot
+    from exoarm.optimization.tune import tune
+    from exoarm.progress import Progress
+    from exoarm.runfolder import run_folder, write_json
+
     phases = Progress(enabled=False if args.quiet else None)
     result = tune(model, variables, objective, np_=args.np, generations=args.generations,
-                  seed=args.seed, store=args.store, workers=args.workers,
+                  seed=args.seed, store=args.store, workers=args.workers, client=client,
                   progress=None if not args.quiet else (lambda line: None), phases=phases)
     check = _tight_check(model, variables, objective, result)
     with run_folder(out) as tmp:
@@ -158,7 +172,7 @@ def cmd_optimize(args: argparse.Namespace) -> int:
             gx = np.linspace(variables[0].low, variables[0].high, args.landscape)
             gy = np.linspace(variables[1].low, variables[1].high, args.landscape)
             pts = np.array([(x, y) for y in gy for x in gx])
-            with Evaluator(model, variables, objective, args.workers) as ev, \
+            with Evaluator(model, variables, objective, args.workers, client) as ev, \
                     phases.phase(f"landscape {args.landscape} x {args.landscape}",
                                  len(pts)) as phase:
                 vals = np.array([e.objective for e in ev.evaluate(
@@ -400,6 +414,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="simulation processes (default all cores)")
     opt.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                      help="fixed model overrides, as for simulate")
+    opt.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                     help="run the simulations on this Dask scheduler (default "
+                          "$EXOARM_SCHEDULER, else this machine)")
     opt.add_argument("--landscape", type=int, default=None, metavar="N",
                      help="for two variables, an N x N grid of the objective, N^2 more "
                           "simulations (default 25; 0: none)")

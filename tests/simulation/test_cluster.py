@@ -124,3 +124,38 @@ def test_a_service_that_is_not_dask_is_one_line_in_bounded_time(monkeypatch, ans
     finally:
         server.close()
     assert time.perf_counter() - t0 < 10.0 and "\n" not in str(err.value)
+
+
+def test_a_robust_tuning_on_the_cluster_is_the_local_one(paper, client):
+    # optimize --scheduler: each generation's candidates on their samples go as one batch
+    from dataclasses import replace
+
+    from exoarm.optimization.objectives import parse_objective, parse_variables
+    from exoarm.optimization.tune import tune
+
+    model = _uncertain(paper, T=0.3)
+    objective = replace(parse_objective("p95(rms_eF4)", 4), samples=8, seed=1)
+    variables = parse_variables("controller.H1=1:500,controller.H2=1:500")
+    kw = {"np_": 4, "generations": 1, "seed": 0, "progress": lambda line: None}
+    here = tune(model, variables, objective, workers=1, **kw)
+    there = tune(model, variables, objective, client=client, **kw)
+    np.testing.assert_array_equal(here.X, there.X)
+    np.testing.assert_array_equal(here.F, there.F)
+    assert here.best == there.best and np.isfinite(here.F).all()
+
+
+def test_optimize_takes_the_scheduler_as_robustness_does(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    for extra, env in ((["--scheduler", "tcp://127.0.0.1:9"], {}),
+                       ([], {"EXOARM_SCHEDULER": "tcp://127.0.0.1:9"})):
+        p = subprocess.run([sys.executable, "-m", "exoarm.cli", "optimize", "--vars",
+                            "controller.H1=1:500", "--out", str(tmp_path / "o"), *extra],
+                           capture_output=True, text=True, timeout=300, cwd=tmp_path,
+                           env={**os.environ, **env})
+        lines = p.stderr.strip().splitlines()
+        assert p.returncode == 2 and len(lines) == 1, p.stderr
+        assert "--scheduler tcp://127.0.0.1:9: no Dask scheduler answers there" in lines[0]
+    assert list(tmp_path.iterdir()) == []

@@ -75,15 +75,21 @@ def _init_worker(model: Model) -> None:
 Result = tuple[dict | None, int, str, float]
 
 
-def _simulate(model: Model, rows: list[dict[str, Any]], metrics: str = "all") -> list[Result]:
-    """(metrics or None, status, message, wall time) of each row's simulation; the wall
-    time is the chunk's, shared equally. A row the model rejects gets status -1."""
+def _simulate(model: Model, rows: list[dict[str, Any]], metrics: str = "all",
+              client: Any = None) -> list[Result]:
+    """(metrics or None, status, message, wall time) of each row's simulation (on one
+    thread here, or on ``client``'s Dask cluster); the wall time is the chunk's, shared
+    equally. A row the model rejects gets status -1."""
     from exoarm.errors import ModelError
+    from exoarm.physics.pack import pack_batch
     from exoarm.simulation.simulate import simulate_batch
 
     t0 = time.perf_counter()
     try:
-        b = simulate_batch(model, rows, workers=1, metrics=metrics)
+        if client is not None:
+            pack_batch(model, rows)  # a row the model rejects, found here, not remotely
+        b = simulate_batch(model, rows, workers=1 if client is None else None,
+                           metrics=metrics, client=client)
     except ModelError as exc:  # e.g. a variable value the model rejects: find which
         if len(rows) == 1:
             return [(None, -1, str(exc), time.perf_counter() - t0)]
@@ -108,10 +114,13 @@ class Evaluator:
     objective : Objective
     workers : int, optional
         Processes; default all cores. 1 evaluates in this process.
+    client : dask.distributed.Client, optional
+        Simulate each call's points on that Dask cluster instead, as one batch
+        (:func:`exoarm.simulate_batch`'s chunks of at least 64 runs); the same numbers.
     """
 
     def __init__(self, model: Model, variables: Sequence[Variable], objective: Objective,
-                 workers: int | None = None) -> None:
+                 workers: int | None = None, client: Any = None) -> None:
         from dataclasses import replace
 
         from exoarm.errors import ModelError
@@ -128,6 +137,7 @@ class Evaluator:
         self.variables = tuple(variables)
         self.objective = objective
         self.workers = max(1, workers or cores())
+        self.client = client
         self._pool: cf.ProcessPoolExecutor | None = None
 
     def __enter__(self) -> Evaluator:
@@ -189,6 +199,11 @@ class Evaluator:
         def rows(chunk: list[int]) -> list[dict[str, Any]]:
             return [r for i in chunk for r in self._rows(points[i])]
 
+        if self.client is not None:
+            every = list(range(len(points)))
+            finish(every, _simulate(self.model, rows(every), self.objective.metrics,
+                                    self.client))
+            return out  # type: ignore[return-value]
         if self.workers == 1:
             for chunk in chunks:
                 finish(chunk, _simulate(self.model, rows(chunk), self.objective.metrics))

@@ -75,7 +75,7 @@ def run_config(model: Model, variables: Sequence[Variable], objective: Objective
 
 def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, np_: int = 50,
          generations: int = 10, seed: int = 0, store: str | Path | None = None,
-         workers: int | None = None,
+         workers: int | None = None, client: Any = None,
          progress: Callable[[str], None] | None = None,
          phases: Progress = QUIET) -> TuneResult:
     """Minimise ``objective`` over the variables' box with BCMO.
@@ -91,6 +91,8 @@ def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, n
         SQLite file; evaluations are written as they complete and reused on a rerun.
     workers : int, optional
         Simulation processes (default all cores).
+    client : dask.distributed.Client, optional
+        Simulate each generation on that Dask cluster (the same numbers).
     progress : callable, optional
         Receives one line per generation, its best so far (default: a line of
         ``phases``).
@@ -119,7 +121,7 @@ def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, n
     done = 0
     ranked = 0
     try:
-        with Evaluator(model, variables, objective, workers) as ev, \
+        with Evaluator(model, variables, objective, workers, client) as ev, \
                 phases.phase("BCMO", total, "evaluations") as phase:
             say = progress or phase.note
             while not opt.done:
