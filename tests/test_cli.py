@@ -53,6 +53,7 @@ def test_bad_input_is_one_line_no_traceback_nothing_lost(tmp_path):
     for args, field in [(("--set", "cuffs.3.link=9"), "cuffs.3.link"),
                         (("--set", "controller.H1=nan"), "controller.H1"),
                         (("--set", "scenario.T=-1"), "scenario.T"),
+                        (("--set", "cuffs.4.lever=-0.2"), "cuffs.4.lever: must be > 0"),
                         (("--set", "control_loop.rate_hz=0"), "control_loop.rate_hz"),
                         (("--set", "control_loop.rate_hz=100",
                           "--set", "control_loop.delay_samples=5000"),

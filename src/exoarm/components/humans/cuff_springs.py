@@ -32,7 +32,7 @@ def _derive(v: Mapping[str, Any], model: Any) -> dict[str, tuple[float, ...]]:
     Param("Fmax", "N", "saturation force", per="cuff", check="positive",
           symbol="F_max,i, Eq. 5"),
     Param("lever", "m", "lever l_i between the force line and the joint axis", per="cuff",
-          symbol="l_i, Eq. 6"),
+          check="positive", symbol="l_i, Eq. 6"),
 ], derived=[
     Param("k_eta", "1/rad", "K l / Fmax", per="cuff"),
     Param("b_eta", "s/rad", "B l / Fmax", per="cuff"),
