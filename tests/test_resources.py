@@ -111,3 +111,16 @@ def test_an_address_space_limit_refuses_what_would_not_fit_in_it(tmp_path):
     assert p.returncode == 2 and len(lines) == 1, p.stderr
     assert "scenario.T / solver.dt" in lines[0] and "would need" in lines[0]
     assert not (tmp_path / "r").exists()
+
+
+def test_an_endless_iterator_of_rows_is_refused_as_far_as_memory_goes(paper, monkeypatch):
+    import itertools
+
+    import exoarm.simulation.simulate as S
+
+    monkeypatch.setattr(S, "available_bytes", lambda: 64 * 2**20)  # room: 8,192 rows
+    with pytest.raises(exoarm.ModelError, match=r"^simulate_batch: more than 8,192 runs"):
+        exoarm.simulate_batch(paper, itertools.repeat({"controller.H1": 90.0}))
+    rows = iter([{"controller.H1": 90.0}, {"controller.H1": 100.0}])  # a short one runs
+    b = exoarm.simulate_batch(paper.with_overrides({"scenario.T": 0.1}), rows)
+    assert list(b.status) == [0, 0]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import itertools
 import threading
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -19,7 +20,14 @@ from exoarm.metrics import Metrics, failed_metrics, metrics_from_sums
 from exoarm.model.params import Model
 from exoarm.physics.dispatch import Choice
 from exoarm.physics.pack import pack, pack_batch
-from exoarm.resources import cores, require, require_rows
+from exoarm.resources import (
+    BYTES_PER_ROW,
+    available_bytes,
+    cores,
+    require,
+    require_rows,
+    size_text,
+)
 from exoarm.simulation import driver
 from exoarm.simulation.choice import (
     inertia_angles,
@@ -231,9 +239,22 @@ def _as_rows(overrides: Sequence[Mapping[str, Any]] | Mapping[str, Sequence[Any]
         require_rows(count, "simulate_batch")
         keys = list(overrides)
         return [{k: _plain(overrides[k][i]) for k in keys} for i in range(count)]
-    overrides = list(overrides)  # any iterable of rows
+    if not isinstance(overrides, Sequence):  # an iterator: taken only as far as fits
+        overrides = iter(overrides)
+        first = list(itertools.islice(overrides, ROWS_UNASKED))
+        if len(first) == ROWS_UNASKED:
+            have = available_bytes()
+            room = max(ROWS_UNASKED, int(have // (2 * BYTES_PER_ROW)))
+            first += itertools.islice(overrides, room - ROWS_UNASKED)
+            if next(overrides, None) is not None:
+                raise ModelError(f"simulate_batch: more than {room:,} runs would need more "
+                                 f"than half of the {size_text(have)} of memory available")
+        overrides = first
     require_rows(len(overrides), "simulate_batch")
     return [{k: _plain(v) for k, v in row.items()} for row in overrides]
+
+
+ROWS_UNASKED = 4096  # rows of an iterator taken before the free memory is read
 
 
 def _plain(v: Any) -> Any:
