@@ -66,7 +66,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     model = load_model(args.model, _overrides(args.set))
     out = _out(args, Path("runs") / model.name)
     require_outputs([model], signals=args.csv or not args.no_figures)
-    result = simulate(model)
+    from exoarm.progress import Progress
+
+    result = simulate(model, progress=Progress())  # shows itself after a few seconds
     summary = result.summary()
     with run_folder(out) as tmp:
         write_json(tmp / "summary.json", summary)

@@ -232,3 +232,33 @@ def test_planar_arm_reaches_its_target(planar):
     r = exoarm.simulate(planar)
     assert r.theta.shape == (10001, 2)
     assert np.all(np.abs(r.metrics.final_error) < 0.05)
+
+
+def test_the_samples_written_are_found_by_bisection():
+    from exoarm.simulation.simulate import _filled
+
+    for n, k in ((1, 0), (1, 1), (10, 0), (10, 3), (10, 10), (1001, 777)):
+        column = np.full(n, np.nan)
+        column[:k] = np.arange(k)
+        assert _filled(column) == k
+
+
+def test_a_long_single_run_shows_how_far_it_is_with_the_same_numbers(paper, monkeypatch):
+    import io
+
+    import exoarm.simulation.simulate as S
+    from exoarm.progress import Progress
+
+    model = paper.with_overrides({"scenario.T": 200.0})
+    quiet = exoarm.simulate(model)
+    monkeypatch.setattr(S, "QUIET_FOR", 0.0)  # at once, as a long run after 2 s
+    out = io.StringIO()
+    shown = exoarm.simulate(model, progress=Progress(out, every=0.0, enabled=True))
+    lines = out.getvalue().splitlines()
+    assert lines[0] == "exoarm: simulate: 200,001 output samples"
+    assert lines[-1].startswith("exoarm: simulate: 200,001 of 200,001 output samples in ")
+    np.testing.assert_array_equal(shown.states, quiet.states)
+    out = io.StringIO()
+    monkeypatch.setattr(S, "QUIET_FOR", 60.0)  # a short run says nothing
+    exoarm.simulate(model, progress=Progress(out, enabled=True))
+    assert out.getvalue() == ""

@@ -20,6 +20,7 @@ from exoarm.metrics import Metrics, failed_metrics, metrics_from_sums
 from exoarm.model.params import Model
 from exoarm.physics.dispatch import Choice
 from exoarm.physics.pack import pack, pack_batch
+from exoarm.progress import Progress
 from exoarm.resources import (
     BYTES_PER_ROW,
     available_bytes,
@@ -59,7 +60,8 @@ def _message(model: Model, status: int, info: np.ndarray, p: np.ndarray | None =
 
 
 def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
-             check: bool = True, metrics: str = "all") -> SimulationResult:
+             check: bool = True, metrics: str = "all",
+             progress: Progress | None = None) -> SimulationResult:
     """Simulate the model's scenario and return the sampled trajectory.
 
     Parameters
@@ -73,6 +75,9 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
         False, the partial result is returned and ``result.stats.status`` says why.
     metrics : str
         ``"all"`` (default) or ``"forces"``, as in :func:`simulate_batch`.
+    progress : Progress, optional
+        Where a run still going after :data:`QUIET_FOR` s shows how far it is (output
+        samples done, time left); the default shows nothing.
 
     Returns
     -------
@@ -91,7 +96,50 @@ def simulate(model: Model, *, overrides: Mapping[str, Any] | None = None,
     """
     if overrides:
         model = model.with_overrides(overrides)
-    return _simulate_many([model], check, metrics, alone_in_lanes=False)[0]
+    return _simulate_many([model], check, metrics, alone_in_lanes=False,
+                          progress=progress)[0]
+
+
+QUIET_FOR = 2.0  # s a single run goes before it shows progress
+
+
+def _filled(column: np.ndarray) -> int:
+    """How many samples of an output column the kernel has written: it writes them in
+    order over a column of NaN (a binary search, not a scan of millions)."""
+    lo, hi = 0, column.shape[0]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if np.isnan(column[mid]):
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
+
+
+@contextlib.contextmanager
+def _watch_grid(progress: Progress | None, column: np.ndarray) -> Iterator[None]:
+    """While the block runs, a phase of ``progress`` counting the samples of ``column``
+    written, opened only once the run has gone :data:`QUIET_FOR` s."""
+    if progress is None or not progress.enabled:
+        yield
+        return
+    stop = threading.Event()
+
+    def poll() -> None:
+        if stop.wait(QUIET_FOR):
+            return
+        with progress.phase("simulate", column.shape[0], "output samples") as phase:
+            while not stop.wait(0.25):
+                phase.update(_filled(column))
+            phase.update(_filled(column))
+
+    watcher = threading.Thread(target=poll, daemon=True)
+    watcher.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        watcher.join()
 
 
 def simulate_many(models: Sequence[Model], *, check: bool = True,
@@ -143,7 +191,8 @@ def require_outputs(models: Sequence[Model], signals: bool = False) -> None:
 
 
 def _simulate_many(models: Sequence[Model], check: bool, metrics: str,
-                   alone_in_lanes: bool) -> list[SimulationResult]:
+                   alone_in_lanes: bool, progress: Progress | None = None
+                   ) -> list[SimulationResult]:
     """:func:`simulate_many`; ``alone_in_lanes`` False keeps a run alone on the single
     run's kernel (what :func:`simulate` does)."""
     flag = _metrics_flag(metrics)
@@ -184,7 +233,8 @@ def _simulate_many(models: Sequence[Model], check: bool, metrics: str,
             shared))
         compile_time = time.perf_counter() - t0
         t0 = time.perf_counter()
-        driver.run_rows(*args)
+        with _watch_grid(progress if B == 1 else None, Y[0, :, 0]):
+            driver.run_rows(*args)
         wall = time.perf_counter() - t0
         for k, i in enumerate(idx):
             results[i] = _result(runs[i][0], P[k], Y[k], held, acc[k], cnt[k], info[k],
