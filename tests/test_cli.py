@@ -190,7 +190,7 @@ def test_running_out_of_memory_anyway_is_one_line(tmp_path, monkeypatch, capsys)
     import exoarm.simulation.simulate as S
     from exoarm.cli import main
 
-    def short_of_memory(model):
+    def short_of_memory(model, **kw):
         raise MemoryError("Unable to allocate 1.79 GiB")
 
     monkeypatch.setattr(S, "simulate", short_of_memory)

@@ -81,16 +81,25 @@ def test_cores_are_those_this_process_may_run_on():
     assert int(out[0]) == 1 < int(out[1])  # a container's or taskset's one core
 
 
-def test_a_cgroup_limit_counts_and_max_means_none(monkeypatch):
+def test_the_tightest_cgroup_limit_above_the_process_counts(monkeypatch):
+    # a batch job's cgroup (v2) with a step below it: the job's limit of 1 GiB, half of
+    # it used, a quarter of it page cache the kernel may reclaim; the step has none
     import exoarm.resources as res
 
-    files = {"/sys/fs/cgroup/memory.max": "1073741824\n",
-             "/sys/fs/cgroup/memory.current": "268435456\n"}
+    files = {"/proc/self/cgroup": "0::/job_7/step_0\n",
+             "/sys/fs/cgroup/job_7/step_0/memory.max": "max\n",
+             "/sys/fs/cgroup/job_7/step_0/memory.current": "100\n",
+             "/sys/fs/cgroup/job_7/memory.max": f"{2**30}\n",
+             "/sys/fs/cgroup/job_7/memory.current": f"{2**29}\n",
+             "/sys/fs/cgroup/job_7/memory.stat": f"anon 5\ninactive_file {2**28}\n"}
     monkeypatch.setattr(res, "_read", files.get)
     assert res._cgroup_bytes() == 3 * 2**28
     assert res.available_bytes() <= 3 * 2**28
-    files["/sys/fs/cgroup/memory.max"] = "max\n"
+    files["/sys/fs/cgroup/job_7/memory.max"] = "max\n"
     assert res._cgroup_bytes() == 1 << 62
+    files["/sys/fs/cgroup/memory/memory.limit_in_bytes"] = f"{2**31}\n"  # v1's view
+    files["/sys/fs/cgroup/memory/memory.usage_in_bytes"] = f"{2**30}\n"
+    assert res._cgroup_bytes() == 2**30
 
 
 def test_an_address_space_limit_refuses_what_would_not_fit_in_it(tmp_path):

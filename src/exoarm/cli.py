@@ -301,10 +301,6 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from exoarm.reports.reproduce import reproduce
 
     out = args.out if args.out is not None else "runs/reproduce"  # reproduce checks it
-    if args.quiet:
-        from exoarm.simulation import compiled
-
-        compiled.quiet = True  # the compile notices too
     reproduce(out, model=args.model, study=args.study, workers=args.workers,
               progress=Progress(enabled=False if args.quiet else None))
     print(f"wrote {out}/report.md")
@@ -498,26 +494,16 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-class _Terminated(KeyboardInterrupt):
-    """SIGTERM (``kill``, ``timeout``, a batch system's time limit), raised where Python
-    runs next, so that a run folder being written is removed as on Ctrl-C."""
-
-
-def _terminate(signum: int, frame: Any) -> NoReturn:  # noqa: ARG001
-    raise _Terminated
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``exoarm`` command."""
-    import signal
+    args = build_parser().parse_args(argv)  # --help, --version: nothing heavy imported
+    from exoarm.runfolder import Terminated
+    from exoarm.simulation import compiled
 
-    args = build_parser().parse_args(argv)
-    try:
-        before = signal.signal(signal.SIGTERM, _terminate)
-    except ValueError:  # not the main thread: leave signals alone
-        before = None
+    was_quiet = compiled.quiet
     try:
         _check_common(args)
+        compiled.quiet = was_quiet or getattr(args, "quiet", False)  # compile notices too
         return args.func(args)
     except ExoarmError as exc:
         print(f"exoarm: error: {exc}", file=sys.stderr)
@@ -526,15 +512,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"exoarm: error: out of memory ({exc or 'MemoryError'}); ask for less "
               "(scenario.T / solver.dt, --samples, --budget)", file=sys.stderr)
         return 2
-    except _Terminated:
+    except Terminated:  # SIGTERM while a run folder was written: it is gone
         print("exoarm: terminated", file=sys.stderr)
         return 143
     except KeyboardInterrupt:
         print("exoarm: interrupted", file=sys.stderr)
         return 130
     finally:
-        if before is not None:
-            signal.signal(signal.SIGTERM, before)
+        compiled.quiet = was_quiet
 
 
 if __name__ == "__main__":

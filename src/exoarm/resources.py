@@ -9,6 +9,7 @@ and the size, instead of failing deep inside NumPy.
 from __future__ import annotations
 
 import os
+import posixpath
 
 from exoarm.errors import ModelError
 
@@ -61,17 +62,34 @@ def _system_bytes() -> int:
 
 
 def _cgroup_bytes() -> int:
-    """The cgroup's limit less its usage (v2, then v1), or no limit."""
-    for limit, usage in (("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory.current"),
-                         ("/sys/fs/cgroup/memory/memory.limit_in_bytes",
-                          "/sys/fs/cgroup/memory/memory.usage_in_bytes")):
-        lim, use = _read(limit), _read(usage)
-        if lim is None or use is None or not lim.strip().isdigit():
-            continue  # absent, or "max"
-        room = int(lim) - int(use.strip() or 0)
-        if int(lim) < 1 << 60:  # v1 writes a huge number for no limit
-            return max(0, room)
-    return 1 << 62
+    """The least room the memory limits of this process's cgroup and its ancestors
+    leave (v2: a container, a Slurm job's cgroup), or the v1 controller's, or no limit."""
+    rel = next((line[3:].strip() for line in (_read("/proc/self/cgroup") or "").splitlines()
+                if line.startswith("0::")), None)
+    best = 1 << 62
+    if rel is not None:
+        parts = [p for p in rel.split("/") if p]
+        for k in range(len(parts), -1, -1):
+            d = posixpath.join("/sys/fs/cgroup", *parts[:k])
+            best = min(best, _room(d, "memory.max", "memory.current", "inactive_file"))
+    return min(best, _room("/sys/fs/cgroup/memory", "memory.limit_in_bytes",
+                           "memory.usage_in_bytes", "total_inactive_file"))
+
+
+def _room(folder: str, limit: str, usage: str, cache: str) -> int:
+    """A cgroup's limit less its usage, page cache it may reclaim (``cache`` of its
+    ``memory.stat``) not counted; no limit where there is none ("max", or v1's huge
+    number) or the files are absent."""
+    lim, use = _read(posixpath.join(folder, limit)), _read(posixpath.join(folder, usage))
+    if lim is None or use is None or not lim.strip().isdigit() or int(lim) >= 1 << 60:
+        return 1 << 62
+    reclaimable = 0
+    for line in (_read(posixpath.join(folder, "memory.stat")) or "").splitlines():
+        name, _, value = line.partition(" ")
+        if name == cache and value.strip().isdigit():
+            reclaimable = int(value)
+    used = int(use.strip()) if use.strip().isdigit() else 0
+    return max(0, int(lim) - max(0, used - reclaimable))
 
 
 def _rlimit_bytes() -> int:

@@ -13,7 +13,7 @@ import math
 import os
 import shutil
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -97,18 +97,70 @@ def check_target(target: str | Path, option: str = "--out") -> Path:
 @contextmanager
 def run_folder(target: str | Path, option: str = "--out") -> Iterator[Path]:
     """Yield a temporary folder; on success it becomes ``target`` (checked by
-    :func:`check_target` first, and again before it is replaced)."""
+    :func:`check_target` first, and again before it is replaced). A SIGTERM meanwhile
+    (``timeout``, a batch system's limit) removes it, as Ctrl-C does, and raises
+    :class:`Terminated`."""
     target = check_target(target, option)
     target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
+    with _sigterm_raises() as swapping:
+        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
+        try:
+            yield tmp
+            (tmp / MARKER).touch()
+            mode = tmp.stat().st_mode & 0o7000  # the setgid bit a shared folder gives
+            os.chmod(tmp, mode | (0o777 & ~_umask()))  # as mkdir would (mkdtemp: 0700)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+        with swapping():
+            _swap(tmp, target, option)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM while a run folder was being written (the folder is gone)."""
+
+
+@contextmanager
+def _sigterm_raises() -> Iterator[Callable[[], Any]]:
+    """While the block runs (in the main thread), SIGTERM raises :class:`Terminated` at
+    once, and the next one is ignored, so that the cleanup runs to its end; within the
+    ``swapping()`` block it waits for the block's end. Elsewhere SIGTERM does what it
+    did before: a process killed while it simulates has no folder to remove."""
+    import signal
+    import threading
+
+    state = {"swapping": False, "pending": False}
+
+    def handler(signum: int, frame: Any) -> None:  # noqa: ARG001
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        if state["swapping"]:
+            state["pending"] = True
+            return
+        raise Terminated
+
+    @contextmanager
+    def swapping() -> Iterator[None]:
+        state["swapping"] = True
+        try:
+            yield
+        finally:
+            state["swapping"] = False
+        if state["pending"]:
+            raise Terminated  # the run is in place; the process still ends as asked
+
+    if threading.current_thread() is not threading.main_thread():
+        yield swapping
+        return
+    before = signal.getsignal(signal.SIGTERM)
     try:
-        yield tmp
-        (tmp / MARKER).touch()
-        mode = tmp.stat().st_mode & 0o7000  # the setgid bit a shared folder gives
-        os.chmod(tmp, mode | (0o777 & ~_umask()))  # as mkdir would (mkdtemp makes 0700)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+        signal.signal(signal.SIGTERM, handler)
+        yield swapping
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL if before is None else before)
+
+
+def _swap(tmp: Path, target: Path, option: str) -> None:
+    """Put the written folder ``tmp`` in place of ``target``."""
     kept = f"the results are in {tmp}"
     if target.exists() and not is_run_folder(target):  # changed while the work ran
         raise OutputError(f"{option} {target}: is no longer a run folder, so it is left "

@@ -32,6 +32,10 @@ def test_parsing_and_the_statistics():
     # four failed of 100 (+inf): the 95 % point still lies between finite ones; five: no
     assert p95.over_samples([*runs[:96], *[None] * 4])[0] == 95.05
     assert p95.over_samples([*runs[:95], *[None] * 5])[0] == np.inf
+    # (n - 1) q on an order statistic whose next one is a failed run: that statistic
+    assert p95.over_samples([*runs[:20], None])[0] == 20.0
+    assert Objective("", ((1.0, "rms_eF4"),), ("p50",)).over_samples(
+        [*runs[:2], None])[0] == 2.0
     assert Objective("", ((1.0, "rms_eF4"),), ("median",)).over_samples(runs)[0] == 50.5
     assert Objective("", ((1.0, "rms_eF4"),), ("worst",)).over_samples(runs)[0] == 100.0
     assert Objective("", ((1.0, "rms_eF4"),), ("mean",)).over_samples(

@@ -159,3 +159,32 @@ def test_optimize_takes_the_scheduler_as_robustness_does(tmp_path):
         assert p.returncode == 2 and len(lines) == 1, p.stderr
         assert "--scheduler tcp://127.0.0.1:9: no Dask scheduler answers there" in lines[0]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_points_the_model_rejects_fail_alone_and_the_rest_go_to_the_cluster(paper, client,
+                                                                           monkeypatch):
+    # a box reaching a lever the model rejects (<= 0): those points score +inf (status
+    # -1) as locally, and every other point is still simulated on the cluster, in one go
+    import exoarm.simulation.simulate as S
+    from exoarm.optimization.evaluator import Evaluator
+    from exoarm.optimization.objectives import parse_objective, parse_variables
+
+    model = paper.with_overrides({"scenario.T": 0.2})
+    variables = parse_variables("cuffs.4.lever=-0.1:0.3")
+    objective = parse_objective("rms_eF4", 4)
+    pts = np.array([[0.2], [-0.05], [0.1], [0.0], [0.25]])
+    with Evaluator(model, variables, objective, workers=1) as ev:
+        here = ev.evaluate(pts)
+    batches = []
+    real = S.simulate_batch
+
+    def counting(m, rows, **kw):
+        batches.append((len(list(rows)), kw.get("client") is not None))
+        return real(m, rows, **kw)
+
+    monkeypatch.setattr(S, "simulate_batch", counting)
+    with Evaluator(model, variables, objective, client=client) as ev:
+        there = ev.evaluate(pts)
+    assert [e.status for e in there] == [e.status for e in here] == [0, -1, 0, -1, 0]
+    assert [e.objective for e in there] == [e.objective for e in here]
+    assert batches == [(3, True)]

@@ -243,22 +243,35 @@ def test_the_samples_written_are_found_by_bisection():
         assert _filled(column) == k
 
 
-def test_a_long_single_run_shows_how_far_it_is_with_the_same_numbers(paper, monkeypatch):
+def test_a_long_single_run_shows_how_far_it_is(monkeypatch):
+    # the watcher over a grid filled in order, as the kernel fills it, for 1 s
     import io
+    import time
 
     import exoarm.simulation.simulate as S
     from exoarm.progress import Progress
 
-    model = paper.with_overrides({"scenario.T": 200.0})
-    quiet = exoarm.simulate(model)
-    monkeypatch.setattr(S, "QUIET_FOR", 0.0)  # at once, as a long run after 2 s
+    monkeypatch.setattr(S, "QUIET_FOR", 0.05)  # as a long run after 2 s
     out = io.StringIO()
-    shown = exoarm.simulate(model, progress=Progress(out, every=0.0, enabled=True))
+    column = np.full(1000, np.nan)
+    with S._watch_grid(Progress(out, every=0.0, enabled=True), column):
+        for k in range(20):
+            column[50 * k:50 * (k + 1)] = 1.0
+            time.sleep(0.05)
     lines = out.getvalue().splitlines()
-    assert lines[0] == "exoarm: simulate: 200,001 output samples"
-    assert lines[-1].startswith("exoarm: simulate: 200,001 of 200,001 output samples in ")
-    np.testing.assert_array_equal(shown.states, quiet.states)
+    assert lines[0] == "exoarm: simulate: 1,000 output samples"
+    assert lines[-1].startswith("exoarm: simulate: 1,000 of 1,000 output samples in ")
+    counts = [int(x.split(": ")[2].split()[0].replace(",", "")) for x in lines[1:-1]]
+    assert counts and counts == sorted(counts) and 0 < counts[0] < 1000  # on the way
+
+
+def test_progress_changes_no_number_and_a_short_run_says_nothing(paper):
+    import io
+
+    from exoarm.progress import Progress
+
+    model = paper.with_overrides({"scenario.T": 2.0})
     out = io.StringIO()
-    monkeypatch.setattr(S, "QUIET_FOR", 60.0)  # a short run says nothing
-    exoarm.simulate(model, progress=Progress(out, enabled=True))
-    assert out.getvalue() == ""
+    shown = exoarm.simulate(model, progress=Progress(out, enabled=True))
+    np.testing.assert_array_equal(shown.states, exoarm.simulate(model).states)
+    assert out.getvalue() == ""  # done within QUIET_FOR

@@ -75,21 +75,15 @@ def _init_worker(model: Model) -> None:
 Result = tuple[dict | None, int, str, float]
 
 
-def _simulate(model: Model, rows: list[dict[str, Any]], metrics: str = "all",
-              client: Any = None) -> list[Result]:
-    """(metrics or None, status, message, wall time) of each row's simulation (on one
-    thread here, or on ``client``'s Dask cluster); the wall time is the chunk's, shared
-    equally. A row the model rejects gets status -1."""
+def _simulate(model: Model, rows: list[dict[str, Any]], metrics: str = "all") -> list[Result]:
+    """(metrics or None, status, message, wall time) of each row's simulation; the wall
+    time is the chunk's, shared equally. A row the model rejects gets status -1."""
     from exoarm.errors import ModelError
-    from exoarm.physics.pack import pack_batch
     from exoarm.simulation.simulate import simulate_batch
 
     t0 = time.perf_counter()
     try:
-        if client is not None:
-            pack_batch(model, rows)  # a row the model rejects, found here, not remotely
-        b = simulate_batch(model, rows, workers=1 if client is None else None,
-                           metrics=metrics, client=client)
+        b = simulate_batch(model, rows, workers=1, metrics=metrics)
     except ModelError as exc:  # e.g. a variable value the model rejects: find which
         if len(rows) == 1:
             return [(None, -1, str(exc), time.perf_counter() - t0)]
@@ -97,6 +91,39 @@ def _simulate(model: Model, rows: list[dict[str, Any]], metrics: str = "all",
     wall = (time.perf_counter() - t0) / len(rows)
     return [(b.metrics[i].to_dict() if b.status[i] == 0 else None, int(b.status[i]),
              b.messages[i], wall) for i in range(len(rows))]
+
+
+def _on_cluster(model: Model, rows: list[dict[str, Any]], metrics: str,
+                client: Any) -> list[Result]:
+    """:func:`_simulate` on ``client``'s Dask cluster, as one batch: the rows the model
+    rejects are found here (status -1), the others all go."""
+    from exoarm.errors import ModelError
+    from exoarm.physics.pack import pack_batch
+    from exoarm.simulation.simulate import simulate_batch
+
+    t0 = time.perf_counter()
+    rejected: dict[int, str] = {}
+    try:
+        pack_batch(model, rows)
+    except ModelError:  # which: each alone
+        for i, row in enumerate(rows):
+            try:
+                pack_batch(model, [row])
+            except ModelError as exc:
+                rejected[i] = str(exc)
+    good = [row for i, row in enumerate(rows) if i not in rejected]
+    b = simulate_batch(model, good, metrics=metrics, client=client) if good else None
+    wall = (time.perf_counter() - t0) / max(1, len(rows))
+    out: list[Result] = []
+    k = 0
+    for i in range(len(rows)):
+        if i in rejected:
+            out.append((None, -1, rejected[i], wall))
+            continue
+        out.append((b.metrics[k].to_dict() if b.status[k] == 0 else None,  # type: ignore
+                    int(b.status[k]), b.messages[k], wall))  # type: ignore[union-attr]
+        k += 1
+    return out
 
 
 def _worker_task(rows: list[dict[str, Any]], metrics: str) -> list[Result]:
@@ -201,8 +228,8 @@ class Evaluator:
 
         if self.client is not None:
             every = list(range(len(points)))
-            finish(every, _simulate(self.model, rows(every), self.objective.metrics,
-                                    self.client))
+            finish(every, _on_cluster(self.model, rows(every), self.objective.metrics,
+                                      self.client))
             return out  # type: ignore[return-value]
         if self.workers == 1:
             for chunk in chunks:

@@ -39,8 +39,13 @@ def quantile(values: Any, q: float) -> float:
     (NumPy's default, as ``exoarm robustness`` reports it), +inf where either of them is
     +inf (a failed run) instead of NumPy's nan."""
     v = np.sort(np.asarray(values, dtype=float))
-    above = v[int(np.ceil((len(v) - 1) * q))]  # the upper of the two order statistics
-    return float(above) if np.isinf(above) else float(np.quantile(v, q))
+    h = (len(v) - 1) * q
+    lo = int(np.floor(h))
+    if h == lo:  # on an order statistic (NumPy would weigh the next one by 0: inf * 0)
+        return float(v[lo])
+    if np.isinf(v[lo + 1]):
+        return float(v[lo + 1])
+    return float(np.quantile(v, q))
 
 
 @dataclass(frozen=True)

@@ -69,8 +69,10 @@ def run_config(model: Model, variables: Sequence[Variable], objective: Objective
     return {"optimizer": "bcmo", "model": model.to_mapping(),
             "variables": [[v.path, v.low, v.high] for v in variables],
             "objective": objective.text, "np": np_, "generations": generations, "seed": seed,
-            **({"samples": objective.samples, "sample_seed": objective.seed}
-               if objective.robust else {})}
+            # pNN is linear between order statistics: a store written when it was the
+            # upper one is not reused
+            **({"samples": objective.samples, "sample_seed": objective.seed,
+                "quantile": "linear"} if objective.robust else {})}
 
 
 def tune(model: Model, variables: Sequence[Variable], objective: Objective, *, np_: int = 50,

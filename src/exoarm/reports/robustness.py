@@ -95,9 +95,12 @@ def robustness(model: Model, controllers: Sequence[str] | None = None, *, sample
             raise ModelError(f"--controllers {c}: the [[uncertainty]] entries do not fit "
                              f"it: {exc}") from None
         per[c] = m
+    cl = model.control_loop
+    # the noise is seeded from the set's seed too: a store written before is not reused
+    noise = {"noise_seeds": "seed, i"} if cl.discrete and cl.noise_std > 0 else {}
     for k, (c, m) in enumerate(per.items(), 1):
         values, status, messages = _run(m, rows, metric_names(model), workers, client, store,
-                              {"entries": out["uncertainty"], "seed": seed},
+                              {"entries": out["uncertainty"], "seed": seed, **noise},
                               progress, f"{phase or f'robustness {k}/{len(names)}'} ({c})")
         failed = int(np.sum(np.array(status) != 0))
         first = next((i for i, st in enumerate(status) if st != 0), None)

@@ -38,19 +38,30 @@ def connect(address: str | None = None) -> Any:
     # in a thread with a deadline: a service that is not Dask's may take the connection
     # and never answer (an HTTP server), or answer bytes Dask reads as a frame length
     got: dict[str, Any] = {}
+    lock = threading.Lock()
 
     def attempt() -> None:
         try:
-            got["client"] = Client(address, timeout=CONNECT_TIMEOUT)
+            client = Client(address, timeout=CONNECT_TIMEOUT)
         except BaseException as exc:  # noqa: BLE001 (reported below, as one line)
-            got["error"] = exc
+            with lock:
+                got["error"] = exc
+            return
+        with lock:
+            late = got.get("late", False)
+            if not late:
+                got["client"] = client
+        if late:  # the command has given up on it
+            client.close()
 
     thread = threading.Thread(target=attempt, daemon=True)
     thread.start()
     thread.join(DEADLINE)
-    if "client" in got:
-        return got["client"]
-    exc = got.get("error")
+    with lock:
+        if "client" in got:
+            return got["client"]
+        got["late"] = True
+        exc = got.get("error")
     why = (f"no answer in {DEADLINE:.0f} s" if exc is None
            else f"{type(exc).__name__}, {CONNECT_TIMEOUT} timeout"
            if isinstance(exc, OSError | TimeoutError | ValueError)

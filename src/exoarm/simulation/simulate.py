@@ -328,9 +328,10 @@ def simulate_batch(model: Model,
     ----------
     model : Model
         The base model.
-    overrides : sequence of mappings, or mapping of sequences
+    overrides : sequence or iterator of mappings, or mapping of sequences
         One override mapping per run (``[{"controller.H1": 90}, ...]``), or columns
-        (``{"controller.H1": [90, 100], "controller.H2": [300, 340]}``).
+        (``{"controller.H1": [90, 100], "controller.H2": [300, 340]}``). An iterator is
+        taken only as far as half the free memory holds the runs; more is refused.
     workers : int, optional
         Threads to use; default all cores.
     lanes : bool
