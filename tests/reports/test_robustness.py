@@ -69,10 +69,12 @@ def test_command_line_and_its_bad_input(tmp_path):
                         (("--scheduler", "tcp://127.0.0.1:9", "--set",
                           'uncertainty=[{path="cuffs.1.B", distribution="uniform", '
                           'spread=1.0}]'), "--scheduler tcp://127.0.0.1:9")]:
-        p = cli(*args, "--out", str(out))
+        before = sorted(str(f.relative_to(tmp_path)) for f in tmp_path.rglob("*"))
+        p = cli(*args, "--out", str(out), "--store", str(tmp_path / "s.sqlite"))
         lines = p.stderr.strip().splitlines()
         assert p.returncode == 2 and len(lines) == 1 and field in lines[0], p.stderr
         assert (out / "robustness.json").exists()  # the earlier run is kept
+        assert sorted(str(f.relative_to(tmp_path)) for f in tmp_path.rglob("*")) == before
 
 
 def test_a_store_resumes_and_a_larger_set_extends_it(paper, tmp_path, monkeypatch):
