@@ -44,6 +44,8 @@ def test_samples_follow_their_distributions(paper):
 @pytest.mark.parametrize("entry, field", [
     ({"path": "masses.2.mass", "distribution": "normal", "std": 0.1}, "uncertainty.1: a normal"),
     ({"path": "cuffs.9.K", "distribution": "normal", "std": 1.0}, "uncertainty.1.path"),
+    ({"path": "solver.substeps", "distribution": "uniform", "spread": 1.0},
+     "uncertainty.1.path: 'solver.substeps' is a whole number"),
     ({"path": "cuffs.4.lever", "distribution": "normal", "std": 1.0, "relative": True},
      "uncertainty.1: a normal cuffs.4.lever reaches values the model rejects"),
     ({"path": "arm.friction", "distribution": "normal", "std": 0.1}, "uncertainty.1.path"),

@@ -145,6 +145,9 @@ def parse_uncertainty(entries: Any, origin: str, lookup: Callable[[str], Any],
             raise ModelError(f"{where}.path: {path!r} is not one number of the model"
                              + (f" (name one entry, e.g. {path}.1)"
                                 if isinstance(nominal, list | tuple) else ""))
+        if isinstance(nominal, int):
+            raise ModelError(f"{where}.path: {path!r} is a whole number (a count, an "
+                             "index), and the distributions draw real numbers")
         dist = e.get("distribution")
         if dist not in DISTRIBUTIONS:
             raise ModelError(f"{where}.distribution: expected one of "
