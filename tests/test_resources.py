@@ -14,6 +14,7 @@ def test_sizes_read_as_a_person_writes_them():
     assert size_text(512) == "512 B"
     assert size_text(1536) == "1.5 KiB"
     assert size_text(56 * 2**50) == "56.0 PiB"
+    assert size_text(3e300) == "2.6e+282 EiB"  # scenario.T = 1e300: no 280 digits
 
 
 def test_available_memory_is_plausible():
@@ -38,7 +39,8 @@ def test_only_requests_over_16_mib_ask_the_system(monkeypatch):
     require(16 * 2**20, "sixteen")
     assert asked == []
     with pytest.raises(exoarm.ModelError, match="^twenty would need 20.0 MiB of memory; "
-                                                "this machine has 30.0 MiB available$"):
+                                                "this machine has 30.0 MiB available, "
+                                                "and a request may take 50% of it$"):
         require(20 * 2**20, "twenty")
     assert asked == [1]
 

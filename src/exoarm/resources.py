@@ -113,7 +113,9 @@ def size_text(nbytes: float) -> str:
     while value >= 1024.0 and k < len(units) - 1:
         value /= 1024.0
         k += 1
-    return f"{value:.0f} {units[k]}" if k == 0 else f"{value:.1f} {units[k]}"
+    if k == 0:
+        return f"{value:.0f} {units[k]}"
+    return f"{value:.1f} {units[k]}" if value < 1e4 else f"{value:.3g} {units[k]}"
 
 
 SMALL = 16 * 1024 * 1024  # bytes that :func:`require` passes without asking the system
@@ -130,7 +132,8 @@ def require(nbytes: float, what: str, *, fraction: float = 0.5) -> None:
     have = available_bytes()
     if nbytes > fraction * have:
         raise ModelError(f"{what} would need {size_text(nbytes)} of memory; this machine "
-                         f"has {size_text(have)} available")
+                         f"has {size_text(have)} available, and a request may take "
+                         f"{fraction:.0%} of it")
 
 
 def require_rows(rows: float, what: str) -> None:

@@ -149,15 +149,16 @@ def test_optimize_takes_the_scheduler_as_robustness_does(tmp_path):
     import subprocess
     import sys
 
-    for extra, env in ((["--scheduler", "tcp://127.0.0.1:9"], {}),
-                       ([], {"EXOARM_SCHEDULER": "tcp://127.0.0.1:9"})):
+    for extra, env, said in ((["--scheduler", "tcp://127.0.0.1:9"], {}, "--scheduler"),
+                             ([], {"EXOARM_SCHEDULER": "tcp://127.0.0.1:9"},
+                              "$EXOARM_SCHEDULER")):
         p = subprocess.run([sys.executable, "-m", "exoarm.cli", "optimize", "--vars",
                             "controller.H1=1:500", "--out", str(tmp_path / "o"), *extra],
                            capture_output=True, text=True, timeout=300, cwd=tmp_path,
                            env={**os.environ, **env})
         lines = p.stderr.strip().splitlines()
         assert p.returncode == 2 and len(lines) == 1, p.stderr
-        assert "--scheduler tcp://127.0.0.1:9: no Dask scheduler answers there" in lines[0]
+        assert f"{said} tcp://127.0.0.1:9: no Dask scheduler answers there" in lines[0]
     assert list(tmp_path.iterdir()) == []
 
 

@@ -27,13 +27,14 @@ DEADLINE = 20.0     # s, for the whole handshake
 def connect(address: str | None = None) -> Any:
     """A ``dask.distributed.Client`` for ``address`` (default ``$EXOARM_SCHEDULER``), or
     None when neither is set; one-line errors for a missing Dask or no scheduler."""
+    option = "--scheduler" if address else f"${ENV}"  # where the address came from
     address = address or os.environ.get(ENV) or None
     if address is None:
         return None
     try:
         from dask.distributed import Client
     except ImportError:
-        raise ExoarmError(f"--scheduler {address}: Dask is not installed (in exoarm's "
+        raise ExoarmError(f"{option} {address}: Dask is not installed (in exoarm's "
                           "folder: .venv/bin/pip install -e \".[cluster]\")") from None
     # in a thread with a deadline: a service that is not Dask's may take the connection
     # and never answer (an HTTP server), or answer bytes Dask reads as a frame length
@@ -66,7 +67,7 @@ def connect(address: str | None = None) -> Any:
            else f"{type(exc).__name__}, {CONNECT_TIMEOUT} timeout"
            if isinstance(exc, OSError | TimeoutError | ValueError)
            else f"what answers does not speak Dask's protocol: {type(exc).__name__}")
-    raise ExoarmError(f"--scheduler {address}: no Dask scheduler answers there ({why})")
+    raise ExoarmError(f"{option} {address}: no Dask scheduler answers there ({why})")
 
 
 def _chunk(model: Any, rows: list[dict[str, Any]], metrics: str) -> Any:

@@ -186,7 +186,8 @@ def require_outputs(models: Sequence[Model], signals: bool = False) -> None:
             total += 16.0 * N * (N_CUFF_SIGNALS * len(model.cuffs) + N_JOINT_SIGNALS * n)
         most = max(most, N)
     runs = f"{len(models)} runs of " if len(models) > 1 else ""
-    require(total, f"scenario.T / solver.dt: {runs}{most:,} output samples"
+    count = f"{most:,}" if most < 10**15 else f"{most:.3g}"
+    require(total, f"scenario.T / solver.dt: {runs}{count} output samples"
             + (" and their signals" if signals else ""))
 
 
