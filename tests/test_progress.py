@@ -108,3 +108,24 @@ def test_a_note_is_a_line_of_its_own_in_a_log_and_nothing_when_quiet():
     with Progress(quiet, enabled=False).phase("BCMO", 10) as ph:
         ph.note("anything")
     assert quiet.getvalue() == ""
+
+
+def test_a_watcher_runs_beside_the_block_and_is_gone_after_it():
+    import threading
+    import time
+
+    from exoarm.progress import alongside
+
+    looks, seen = [], []
+
+    def work(stop):
+        seen.append(threading.current_thread())
+        while not stop.wait(0.01):
+            looks.append(1)
+
+    with alongside(work):
+        time.sleep(0.2)
+    n = len(looks)
+    time.sleep(0.05)
+    assert n >= 3 and len(looks) == n  # it looked meanwhile, and not once after
+    assert seen[0] is not threading.main_thread() and not seen[0].is_alive()

@@ -14,10 +14,12 @@ Updates may come from any thread.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 import threading
 import time
+from collections.abc import Callable, Iterator
 from types import TracebackType
 from typing import TextIO
 
@@ -32,6 +34,21 @@ def _duration(seconds: float) -> str:
     if seconds < 5400:
         return f"{seconds / 60:.0f} min"
     return f"{seconds / 3600:.1f} h"
+
+
+@contextlib.contextmanager
+def alongside(work: Callable[[threading.Event], None]) -> Iterator[None]:
+    """Run ``work(stop)`` in a daemon thread while the block runs; ``stop`` is set when
+    the block ends, and the thread is joined. For watchers of compiled work that gives
+    the GIL back (a kernel, a compilation): ``work`` waits on ``stop`` between looks."""
+    stop = threading.Event()
+    thread = threading.Thread(target=work, args=(stop,), daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
 
 
 _OPEN: set[Phase] = set()  # the phases now running, for :func:`discount`

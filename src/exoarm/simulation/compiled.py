@@ -32,7 +32,7 @@ from exoarm._linkonly import linking_only
 from exoarm._simd import VECTOR
 from exoarm.errors import ModelError
 from exoarm.physics.dispatch import Choice
-from exoarm.progress import discount
+from exoarm.progress import alongside, discount
 
 # Seconds each kind of compilation takes, first in its process, on the 2-core machine
 # the project is developed on (fresh processes, empty kernel caches): what a notice says
@@ -150,20 +150,14 @@ def _heartbeat(text: Callable[[float], str]) -> Iterator[None]:
     if quiet:
         yield
         return
-    stop = threading.Event()
     t0 = time.perf_counter()
 
-    def beat() -> None:
+    def beat(stop: threading.Event) -> None:
         while not stop.wait(HEARTBEAT):
             print(f"exoarm: {text(time.perf_counter() - t0)}", file=sys.stderr, flush=True)
 
-    thread = threading.Thread(target=beat, daemon=True)
-    thread.start()
-    try:
+    with alongside(beat):
         yield
-    finally:
-        stop.set()
-        thread.join()
 
 
 def prepare(dispatcher: Any, args: tuple, what: str, sig: tuple | None = None) -> float:

@@ -20,7 +20,7 @@ from exoarm.metrics import Metrics, failed_metrics, metrics_from_sums
 from exoarm.model.params import Model
 from exoarm.physics.dispatch import Choice
 from exoarm.physics.pack import pack, pack_batch
-from exoarm.progress import Progress
+from exoarm.progress import Progress, alongside
 from exoarm.resources import (
     BYTES_PER_ROW,
     available_bytes,
@@ -123,9 +123,8 @@ def _watch_grid(progress: Progress | None, column: np.ndarray) -> Iterator[None]
     if progress is None or not progress.enabled:
         yield
         return
-    stop = threading.Event()
 
-    def poll() -> None:
+    def poll(stop: threading.Event) -> None:
         if stop.wait(QUIET_FOR):
             return
         with progress.phase("simulate", column.shape[0], "output samples") as phase:
@@ -133,13 +132,8 @@ def _watch_grid(progress: Progress | None, column: np.ndarray) -> Iterator[None]
                 phase.update(_filled(column))
             phase.update(_filled(column))
 
-    watcher = threading.Thread(target=poll, daemon=True)
-    watcher.start()
-    try:
+    with alongside(poll):
         yield
-    finally:
-        stop.set()
-        watcher.join()
 
 
 def simulate_many(models: Sequence[Model], *, check: bool = True,
@@ -423,19 +417,13 @@ def _watch(progress: Callable[[int], None] | None, before: int,
     if progress is None:
         yield
         return
-    stop = threading.Event()
 
-    def poll() -> None:
+    def poll(stop: threading.Event) -> None:
         while not stop.wait(0.25):
             progress(before + int(np.count_nonzero(status >= 0)))
 
-    watcher = threading.Thread(target=poll, daemon=True)
-    watcher.start()
-    try:
+    with alongside(poll):
         yield
-    finally:
-        stop.set()
-        watcher.join()
 
 
 def prepare_batches(model: Model) -> None:
