@@ -25,6 +25,22 @@ def _model(paper, entries=ENTRIES):
     return build_model(raw, origin="test")
 
 
+def _count_batches(monkeypatch):
+    """The sizes of the batches robustness simulates from now on, and the real
+    simulate_batch."""
+    import exoarm.reports.robustness as R
+
+    sizes = []
+    real = R.simulate_batch
+
+    def counting(m, rows, **kw):
+        sizes.append(len(rows))
+        return real(m, rows, **kw)
+
+    monkeypatch.setattr(R, "simulate_batch", counting)
+    return sizes, real
+
+
 def test_each_sample_is_a_single_run_and_the_statistics_are_its(paper):
     model = _model(paper)
     result = robustness(model, ["hybrid", "impedance"], samples=9, seed=4)
@@ -83,14 +99,7 @@ def test_a_store_resumes_and_a_larger_set_extends_it(paper, tmp_path, monkeypatc
     model = _model(paper)
     db = tmp_path / "r.sqlite"
     first = robustness(model, samples=20, seed=3, store=db)
-    simulated = []
-    real = R.simulate_batch
-
-    def counting(m, rows, **kw):
-        simulated.append(len(rows))
-        return real(m, rows, **kw)
-
-    monkeypatch.setattr(R, "simulate_batch", counting)
+    simulated, real = _count_batches(monkeypatch)
     again = robustness(model, samples=20, seed=3, store=db)
     assert simulated == [] and again == first  # all 20 from the store
     more = robustness(model, samples=30, seed=3, store=db)
@@ -143,14 +152,7 @@ def test_a_short_last_chunk_of_a_store_goes_with_the_one_before(paper, tmp_path,
     import exoarm.reports.robustness as R
 
     model = _model(paper.with_overrides({"scenario.T": 0.1}))
-    sizes = []
-    real = R.simulate_batch
-
-    def counting(m, rows, **kw):
-        sizes.append(len(rows))
-        return real(m, rows, **kw)
-
-    monkeypatch.setattr(R, "simulate_batch", counting)
+    sizes, _ = _count_batches(monkeypatch)
     monkeypatch.setattr(R, "STORE_CHUNK", 8)
     monkeypatch.setattr(R, "CHUNK", 4)
     robustness(model, samples=19, seed=0, store=tmp_path / "a.sqlite")
