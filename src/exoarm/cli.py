@@ -60,14 +60,13 @@ def _overrides(assignments: Sequence[str]) -> dict:
 def cmd_simulate(args: argparse.Namespace) -> int:
     from exoarm.figures import save_figures
     from exoarm.model.load import load_model
+    from exoarm.progress import Progress
     from exoarm.runfolder import run_folder, write_json
     from exoarm.simulation.simulate import require_outputs, simulate
 
     model = load_model(args.model, _overrides(args.set))
     out = _out(args, Path("runs") / model.name)
     require_outputs([model], signals=args.csv or not args.no_figures)
-    from exoarm.progress import Progress
-
     result = simulate(model, progress=Progress())  # shows itself after a few seconds
     summary = result.summary()
     with run_folder(out) as tmp:

@@ -191,14 +191,13 @@ def _simulate_many(models: Sequence[Model], check: bool, metrics: str,
     """:func:`simulate_many`; ``alone_in_lanes`` False keeps a run alone on the single
     run's kernel (what :func:`simulate` does)."""
     flag = _metrics_flag(metrics)
+    # every grid before any is made (the output signals are checked when asked for)
+    require_outputs(models)
     runs = []
     groups: dict[tuple, list[int]] = {}
     for i, model in enumerate(models):
         N = int(round(model.scenario.T / model.solver.dt))
         n = model.n_joints
-        # the states and times of the grid (the output signals are checked when asked for)
-        require(8.0 * (N + 1) * (1 + 3 * n),
-                f"scenario.T / solver.dt: {N + 1:.4g} output samples")
         p = pack(model)
         p[L.ALL_METRICS] = flag
         # a sampled loop also stores the command held at each sample (U, u_C, law rate)
@@ -212,8 +211,6 @@ def _simulate_many(models: Sequence[Model], check: bool, metrics: str,
     for (sys, _, N, held), idx in groups.items():
         P = np.stack([runs[i][1] for i in idx])
         B, ny = len(idx), int(P[0, L.N_STATE])
-        require(8.0 * B * (N + 1) * (ny + held),
-                f"simulate_many: {B} runs of {N + 1:.4g} output samples each")
         Y = np.full((B, N + 1, ny + held), np.nan)
         acc = np.zeros((B, L.ACC_SIZE))
         cnt = np.zeros((B, L.CNT_SIZE), dtype=np.int64)
