@@ -247,11 +247,13 @@ def violin_figure(result: dict[str, Any], path: Any) -> None:
                           positions=[k + 1 for k in shown], showmedians=True)
         ax.set_xticks(range(1, len(labels) + 1), labels, fontsize=8)
         ax.set_title(name, fontsize=9)
+        ax.ticklabel_format(axis="y", useOffset=False)  # 3.00003, not 1e-5 + 2.9999
         ax.grid(True, alpha=0.3)
     for ax in axes.ravel()[len(names):]:
         ax.set_visible(False)
     fig.suptitle(f"{result['model']}: {result['samples']} samples of "
-                 f"{len(result['uncertainty'])} uncertain fields (seed {result['seed']})",
+                 f"{len(result['uncertainty'])} uncertain field"
+                 f"{'s' * (len(result['uncertainty']) != 1)} (seed {result['seed']})",
                  fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
