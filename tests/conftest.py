@@ -26,6 +26,18 @@ def planar():
     return exoarm.load_model("planar2")
 
 
+@pytest.fixture(scope="module")
+def client():
+    """A client of a real Dask cluster started here: a LocalCluster of two one-thread
+    worker processes, for the module."""
+    distributed = pytest.importorskip("dask.distributed")
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       dashboard_address=None, silence_logs=40)
+    with distributed.Client(cluster) as c:
+        yield c
+    cluster.close()
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(20231119)

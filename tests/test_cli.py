@@ -94,6 +94,8 @@ def test_a_folder_of_something_else_is_refused_before_any_work(tmp_path):
                         (("optimize", "--vars", "controller.H1=1:5", "--seed", "-1"), "--seed"),
                         (("robustness", "--workers", "0"), "--workers"),
                         (("robustness", "--controllers", ","), "--controllers"),
+                        (("reproduce", "--study", "none", "--scheduler", "tcp://h:1"),
+                         "--scheduler: runs the study's simulations, so not with --study"),
                         (("optimize", "--vars", "controller.H1=1:5", "--out", "run",
                           "--store", "run/s.sqlite"), "--store run/s.sqlite: inside"),
                         (("optimize", "--vars", "cuffs.9.K=1:5"), "--vars cuffs.9.K"),

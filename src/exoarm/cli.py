@@ -8,9 +8,10 @@ no traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -49,6 +50,20 @@ def _check_common(args: argparse.Namespace) -> None:
     workers = getattr(args, "workers", None)
     if workers is not None and workers < 1:
         raise ModelError(f"--workers: must be >= 1, got {workers}")
+
+
+@contextlib.contextmanager
+def _cluster(args: argparse.Namespace) -> Iterator[Any]:
+    """The Dask client of ``--scheduler`` (or ``$EXOARM_SCHEDULER``), None for this
+    machine, closed when the block ends."""
+    from exoarm.simulation.cluster import connect
+
+    client = connect(args.scheduler)
+    try:
+        yield client
+    finally:
+        if client is not None:
+            client.close()
 
 
 def _overrides(assignments: Sequence[str]) -> dict:
@@ -133,14 +148,8 @@ def cmd_optimize(args: argparse.Namespace) -> int:
         require_rows(args.landscape ** 2 * (args.samples if objective.robust else 1),
                      f"--landscape {args.landscape}")
     out = _out(args, Path("runs") / f"optimize-{model.name}")
-    from exoarm.simulation.cluster import connect
-
-    client = connect(args.scheduler)
-    try:
+    with _cluster(args) as client:
         return _optimize(args, model, variables, objective, out, client)
-    finally:
-        if client is not None:
-            client.close()
 
 
 def _optimize(args: argparse.Namespace, model: Any, variables: Any, objective: Any,
@@ -254,14 +263,18 @@ def cmd_compare(args: argparse.Namespace) -> int:
     if args.budget is not None and not args.tune:
         raise ModelError("--budget: the evaluations of tuning, so only with --tune (without "
                          "it each controller runs once, with its shipped gains)")
+    if args.scheduler is not None and not args.tune:
+        raise ModelError("--scheduler: runs the tuning's simulations, so only with --tune "
+                         "(without it each controller runs once, here)")
     args.budget = 550 if args.budget is None else args.budget
     model = load_model(args.model, _overrides(args.set))
     names = [c.strip() for c in args.controllers.split(",") if c.strip()]
     out = _out(args, Path("runs") / f"compare-{model.name}")
-    result, runs = compare(model, names, scenario=args.scenario, tune=args.tune,
-                           objective=args.objective, budget=args.budget, seed=args.seed,
-                           workers=args.workers,
-                           progress=Progress(enabled=False if args.quiet else None))
+    with _cluster(args) if args.tune else contextlib.nullcontext() as client:
+        result, runs = compare(model, names, scenario=args.scenario, tune=args.tune,
+                               objective=args.objective, budget=args.budget, seed=args.seed,
+                               workers=args.workers, client=client,
+                               progress=Progress(enabled=False if args.quiet else None))
     how = (f"tuned by BCMO, {args.budget} evaluations, seed {args.seed}" if args.tune
            else "shipped gains")
     return _report(args, out, "compare", result,
@@ -280,16 +293,10 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     if names == []:
         raise ModelError(f"--controllers {args.controllers!r}: names no controller type")
     out = _out(args, Path("runs") / f"robustness-{model.name}")
-    from exoarm.simulation.cluster import connect
-
-    client = connect(args.scheduler)
-    try:
+    with _cluster(args) as client:
         result = robustness(model, names, samples=args.samples, seed=args.seed,
                             workers=args.workers, client=client, store=args.store,
                             progress=Progress(enabled=False if args.quiet else None))
-    finally:
-        if client is not None:
-            client.close()
     return _report(args, out, "robustness", result,
                    f"Robustness of {model.name}: {args.samples} samples, seed {args.seed}",
                    table(result), lambda folder: violin_figure(result, folder / "robustness.png"))
@@ -299,9 +306,13 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from exoarm.progress import Progress
     from exoarm.reports.reproduce import reproduce
 
+    if args.scheduler is not None and args.study == "none":
+        raise ModelError("--scheduler: runs the study's simulations, so not with --study "
+                         "none (the paper's runs alone run here)")
     out = args.out if args.out is not None else "runs/reproduce"  # reproduce checks it
-    reproduce(out, model=args.model, study=args.study, workers=args.workers,
-              progress=Progress(enabled=False if args.quiet else None))
+    with _cluster(args) if args.study != "none" else contextlib.nullcontext() as client:
+        reproduce(out, model=args.model, study=args.study, workers=args.workers,
+                  progress=Progress(enabled=False if args.quiet else None), client=client)
     print(f"wrote {out}/report.md")
     return 0
 
@@ -351,7 +362,8 @@ EXAMPLES = {
               "\n  exoarm cache --clear    # remove those of other exoarm sources"),
     "reproduce": ("examples:\n  exoarm reproduce                 # the report in "
                   "runs/reproduce/, short study\n  exoarm reproduce --study full    "
-                  "# the complete optimization study"),
+                  "# the complete optimization study\n  exoarm reproduce --study full "
+                  "--scheduler tcp://head:8786   # on a Dask cluster"),
 }
 
 
@@ -442,6 +454,9 @@ def build_parser() -> argparse.ArgumentParser:
                           "to a whole generation)")
     cmp.add_argument("--seed", type=int, default=0, help="optimizer seed (default 0)")
     cmp.add_argument("--workers", type=int, default=None, help="threads (default all cores)")
+    cmp.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                     help="with --tune, run the tuning's simulations on this Dask scheduler "
+                          "(default $EXOARM_SCHEDULER, else this machine)")
     cmp.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                      help="model overrides, as for simulate")
     cmp.add_argument("--out", help="run folder (default runs/compare-MODEL)")
@@ -480,6 +495,10 @@ def build_parser() -> argparse.ArgumentParser:
                           "quick (test-sized), none (the reproduction table and figures "
                           "only: no study, controller comparison or hardware section)")
     rep.add_argument("--workers", type=int, default=None, help="threads (default all cores)")
+    rep.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                     help="run the study's, the comparison's and the hardware section's "
+                          "simulations on this Dask scheduler (default $EXOARM_SCHEDULER, "
+                          "else this machine)")
     rep.add_argument("--quiet", action="store_true",
                      help="no progress or compile notices on stderr")
     rep.set_defaults(func=cmd_reproduce)

@@ -60,6 +60,32 @@ def test_tuned_gains_rerun_alone_give_the_value_the_optimizer_saw(paper):
             assert p.tune[0] <= cma["gains"][p.name] <= p.tune[1]
 
 
+def test_a_tuning_on_a_dask_cluster_is_the_local_one(paper, client, monkeypatch):
+    # compare --tune --scheduler: every round of the tunings goes to the cluster as a
+    # batch, and gives the local numbers bit for bit
+    import exoarm.simulation.cluster as cluster
+
+    model = paper.with_overrides({"scenario.T": 0.3})
+    names = ["hybrid", "pd-gravity"]
+    here, _ = compare(model, names, tune=True, budget=100, seed=1)
+    sent = []
+    real = cluster.run_batch
+
+    def counting(c, m, rows, metrics, progress=None):
+        rows = list(rows)
+        sent.append((m.controller.type, len(rows)))
+        return real(c, m, rows, metrics, progress)
+
+    monkeypatch.setattr(cluster, "run_batch", counting)
+    there, _ = compare(model, names, tune=True, budget=100, seed=1, client=client)
+    assert {c for c, _ in sent} == set(names)
+    # BCMO's first population (50) and CMA-ES's first (10) of each law pool into a round
+    assert sum(n for _, n in sent) >= 2 * 60
+    for c in names:
+        assert there["controllers"][c] == here["controllers"][c]
+    assert there["ranking"] == here["ranking"]
+
+
 def _cli(*args, cwd):
     return subprocess.run([sys.executable, "-m", "exoarm.cli", "compare", *args], cwd=cwd,
                           capture_output=True, text=True, timeout=600)
@@ -85,6 +111,10 @@ def test_command_writes_the_table_json_and_figures(tmp_path):
     (("--controllers", "hybrid,hybrid"), "--controllers"),
     (("--tune", "--budget", "10"), "--budget"),
     (("--budget", "600"), "--budget: the evaluations of tuning, so only with --tune"),
+    (("--scheduler", "tcp://127.0.0.1:9"), "--scheduler: runs the tuning's simulations, so "
+     "only with --tune"),
+    (("--tune", "--scheduler", "tcp://127.0.0.1:9"),
+     "--scheduler tcp://127.0.0.1:9: no Dask scheduler answers there"),
     (("--objective", "rms_eF9"), "--objective"),
 ])
 def test_bad_input_is_one_line(tmp_path, args, field):

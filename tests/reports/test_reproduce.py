@@ -183,3 +183,42 @@ def test_hardware_section_is_the_sampled_runs(report):
     text = (out / "report.md").read_text()
     assert "## On hardware" in text and f"| {PAPER} | {cont:.4f} | {samp:.4f} |" in text
     assert f"{row['stats']['q95']:.4f} N for the paper's gains" in summary["findings"][3]
+
+
+def _timeless(x):
+    """x without its timings (``seconds``, wall and compile times), which differ by run."""
+    if isinstance(x, dict):
+        return {k: _timeless(v) for k, v in x.items()
+                if k not in ("seconds", "wall_time_s", "compile_time_s")}
+    if isinstance(x, list):
+        return [_timeless(v) for v in x]
+    return x
+
+
+def test_on_a_dask_cluster_the_batches_go_there_with_the_local_numbers(report, client,
+                                                                       tmp_path, monkeypatch):
+    # reproduce --scheduler: the study's grids and optimizers, the comparison's tunings
+    # and the hardware section's samples go to the cluster, and every number is the
+    # local run's
+    import exoarm.simulation.cluster as cluster
+
+    sent = []
+    real = cluster.run_batch
+
+    def counting(c, m, rows, metrics, progress=None):
+        rows = list(rows)
+        sent.append((m.controller.type, m.control_loop.rate_hz, len(rows)))
+        return real(c, m, rows, metrics, progress)
+
+    monkeypatch.setattr(cluster, "run_batch", counting)
+    there = reproduce(tmp_path / "r", study="quick", client=client)
+    _, here = report
+    for key in ("study", "controllers", "hardware"):
+        assert _timeless(there[key]) == _timeless(here[key]), key
+    assert there["findings"] == here["findings"]
+    grids = [s for s in sent if s == ("hybrid", None, 12 * 12 + 1)]
+    assert len(grids) == len(READINGS)                     # each reading's grid
+    from exoarm.reports.compare import LIBRARY
+
+    assert {c for c, rate, _ in sent if rate is None} == set(LIBRARY)  # the tunings
+    assert len([s for s in sent if s[1] == 1000.0]) == 1 + len(LIBRARY)  # the hardware

@@ -16,15 +16,6 @@ from exoarm.reports.robustness import robustness
 distributed = pytest.importorskip("dask.distributed")
 
 
-@pytest.fixture(scope="module")
-def client():
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       dashboard_address=None, silence_logs=40)
-    with distributed.Client(cluster) as c:
-        yield c
-    cluster.close()
-
-
 def _uncertain(paper, T=0.5):
     raw = paper.with_overrides({"scenario.T": T}).to_mapping()
     raw["uncertainty"] = [
@@ -144,16 +135,20 @@ def test_a_robust_tuning_on_the_cluster_is_the_local_one(paper, client):
     assert here.best == there.best and np.isfinite(here.F).all()
 
 
-def test_optimize_takes_the_scheduler_as_robustness_does(tmp_path):
+def test_optimize_and_reproduce_take_the_scheduler_as_robustness_does(tmp_path):
     import os
     import subprocess
     import sys
 
-    for extra, env, said in ((["--scheduler", "tcp://127.0.0.1:9"], {}, "--scheduler"),
-                             ([], {"EXOARM_SCHEDULER": "tcp://127.0.0.1:9"},
-                              "$EXOARM_SCHEDULER")):
-        p = subprocess.run([sys.executable, "-m", "exoarm.cli", "optimize", "--vars",
-                            "controller.H1=1:500", "--out", str(tmp_path / "o"), *extra],
+    for command, extra, env, said in (
+            (["optimize", "--vars", "controller.H1=1:500"], ["--scheduler", "tcp://127.0.0.1:9"],
+             {}, "--scheduler"),
+            (["optimize", "--vars", "controller.H1=1:500"], [],
+             {"EXOARM_SCHEDULER": "tcp://127.0.0.1:9"}, "$EXOARM_SCHEDULER"),
+            (["reproduce"], [], {"EXOARM_SCHEDULER": "tcp://127.0.0.1:9"},
+             "$EXOARM_SCHEDULER")):
+        p = subprocess.run([sys.executable, "-m", "exoarm.cli", *command,
+                            "--out", str(tmp_path / "o"), *extra],
                            capture_output=True, text=True, timeout=300, cwd=tmp_path,
                            env={**os.environ, **env})
         lines = p.stderr.strip().splitlines()

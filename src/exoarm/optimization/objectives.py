@@ -197,10 +197,11 @@ def parse_variables(text: str, model: Model | None = None) -> tuple[Variable, ..
 
 
 def batch_objective(model: Model, variables: Sequence[Variable], objective: Objective,
-                    workers: int | None = None) -> Callable[..., np.ndarray]:
+                    workers: int | None = None, *, client: Any = None
+                    ) -> Callable[..., np.ndarray]:
     """(k, d) points of the variables -> the objective of each (+inf for a failed run),
-    through :func:`exoarm.simulate_batch` (all cores); a call's ``progress=`` receives
-    the runs it has finished so far.
+    through :func:`exoarm.simulate_batch` (all cores, or ``client``'s Dask cluster); a
+    call's ``progress=`` receives the runs it has finished so far.
 
     A simulation is a deterministic function of its point, so a point met before is
     answered from memory and each new point is simulated once (BCMO clips its moves to
@@ -239,7 +240,7 @@ def batch_objective(model: Model, variables: Sequence[Variable], objective: Obje
             new, scaled = [new[i] for i in order], scaled[order]
             rows = [{v.path: x for v, x in zip(variables, k, strict=True)} for k in new]
             b = simulate_batch(model, rows, workers=workers, metrics=objective.metrics,
-                               progress=progress)
+                               client=client, progress=progress)
             for k, m, st in zip(new, b.metrics, b.status, strict=True):
                 seen[k] = objective.of_metrics(m.to_dict(), int(st))
             done.append(scaled)

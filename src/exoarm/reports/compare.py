@@ -93,13 +93,16 @@ def tuned_variables(model: Model) -> tuple[Variable, ...]:
 
 def tune_all(models: dict[str, Model], objective: Objective, budget: int, seed: int,
              workers: int | None = None, progress: Progress = QUIET, where: str = "",
-             methods: Sequence[str] = METHODS) -> dict[str, dict[str, Any]]:
+             methods: Sequence[str] = METHODS, client: Any = None
+             ) -> dict[str, dict[str, Any]]:
     """The ``methods`` (BCMO, CMA-ES) for every controller, in lockstep; per controller
-    and method the best gains, their objective value and the evaluations spent."""
+    and method the best gains, their objective value and the evaluations spent. The
+    simulations run here, or on ``client``'s Dask cluster."""
     generations = max(1, budget // NP - 1)
     names = list(models)
     variables = {c: tuned_variables(models[c]) for c in names}
-    objectives = {c: batch_objective(models[c], variables[c], objective, workers)
+    objectives = {c: batch_objective(models[c], variables[c], objective, workers,
+                                     client=client)
                   for c in names}
     width = 1 + max(len(v) for v in variables.values())
 
@@ -149,8 +152,8 @@ def tune_all(models: dict[str, Model], objective: Objective, budget: int, seed: 
 def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
             scenario: str | None = None, tune: bool = False, objective: str | None = None,
             budget: int = 550, seed: int = 0, workers: int | None = None,
-            methods: Sequence[str] = METHODS, progress: Progress = QUIET, where: str = ""
-            ) -> tuple[dict[str, Any], dict[str, SimulationResult]]:
+            methods: Sequence[str] = METHODS, progress: Progress = QUIET, where: str = "",
+            client: Any = None) -> tuple[dict[str, Any], dict[str, SimulationResult]]:
     """Each controller on the model's arm, wearer and (optionally converted) scenario.
 
     Parameters
@@ -172,6 +175,9 @@ def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
     methods : sequence of str
         Which of :data:`METHODS` tune (the gains are BCMO's; CMA-ES's best is reported
         beside them).
+    client : dask.distributed.Client, optional
+        Run the tuning's simulations on this Dask cluster (the same numbers, bit for
+        bit); the final runs stay here.
 
     Returns
     -------
@@ -197,8 +203,8 @@ def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
     t0 = time.perf_counter()
     if tune and "BCMO" not in methods:
         raise ValueError("methods: BCMO gives the tuned gains, so it must be among them")
-    tuning = (tune_all(models, goal, budget, seed, workers, progress, where, methods)
-              if tune else {})
+    tuning = (tune_all(models, goal, budget, seed, workers, progress, where, methods,
+                       client) if tune else {})
     t_tune = time.perf_counter() - t0
     results: dict[str, SimulationResult] = {}
     entries: dict[str, Any] = {}

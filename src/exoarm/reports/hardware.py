@@ -41,9 +41,9 @@ def uncertain(model: Model) -> Model:
 
 def run_hardware(model_name: str, controllers: dict[str, Any] | None, study: str,
                  paper_gains: dict[str, float], workers: int | None = None,
-                 progress: Progress = QUIET) -> dict[str, Any] | None:
+                 progress: Progress = QUIET, client: Any = None) -> dict[str, Any] | None:
     """The section's numbers (JSON-ready), or None without a comparison to take the
-    tuned gains from."""
+    tuned gains from; the studies' batches run on ``client``'s Dask cluster if given."""
     if controllers is None or study not in SAMPLES:
         return None
     cmp = controllers["runs"]["printed/step"]
@@ -60,7 +60,7 @@ def run_hardware(model_name: str, controllers: dict[str, Any] | None, study: str
     rows: dict[str, Any] = {}
     for k, (label, c, gains, continuous) in enumerate(plan, 1):
         res = robustness(model, [c], samples=n, seed=0, gains={c: gains}, workers=workers,
-                         progress=progress, phase=f"hardware {k}/{len(plan)}, "
+                         client=client, progress=progress, phase=f"hardware {k}/{len(plan)}, "
                          + ("the paper's gains" if label == PAPER else "tuned")
                          )["controllers"][c]
         # one run each, on the lane kernel the study compiled (simulate_many borrows it)

@@ -67,7 +67,7 @@ SIZES = {"full": FULL, "short": SHORT, "quick": QUICK}
 STUDY_TOL = {"solver.rtol": 1e-8, "solver.atol": 1e-8}
 
 
-def objective_batch(model: Model, workers: int | None = None,
+def objective_batch(model: Model, workers: int | None = None, *, client: Any = None
                     ) -> Callable[..., np.ndarray]:
     """(k, 2) gain pairs -> RMS(e_F4) (N) of each, +inf for a failed run; a call's
     ``progress=`` receives the runs it has finished so far (see :func:`exoarm.simulate_batch`).
@@ -78,7 +78,7 @@ def objective_batch(model: Model, workers: int | None = None,
     """
     variables = (Variable("controller.H1", *BOX[0]), Variable("controller.H2", *BOX[1]))
     return batch_objective(model, variables, parse_objective("rms_eF4", len(model.cuffs)),
-                           workers)
+                           workers, client=client)
 
 
 def _stats(results: list[Any]) -> dict[str, Any]:
@@ -98,10 +98,11 @@ def _stats(results: list[Any]) -> dict[str, Any]:
 
 def study_reading(model: Model, size: StudySize, workers: int | None = None, *,
                   with_baselines: bool = True, progress: Progress = QUIET,
-                  where: str = "") -> dict[str, Any]:
+                  where: str = "", client: Any = None) -> dict[str, Any]:
     """The whole study for one model (one reading); ``where`` names it in the progress
-    phases ("3/4 (as printed)"); ``with_baselines=False`` runs BCMO alone."""
-    evaluate = objective_batch(model, workers)
+    phases ("3/4 (as printed)"); ``with_baselines=False`` runs BCMO alone; ``client``
+    runs the simulations on its Dask cluster."""
+    evaluate = objective_batch(model, workers, client=client)
     methods: dict[str, Callable[[Callable, int], Any]] = {
         "BCMO": lambda f, s: run(BCMO(BOX, np_=size.np_, generations=size.generations,
                                       seed=s), f),
@@ -146,8 +147,10 @@ def study_reading(model: Model, size: StudySize, workers: int | None = None, *,
 
 
 def run_study(model_name: str, readings: list[Any], size: StudySize,
-              workers: int | None = None, progress: Progress = QUIET) -> dict[str, Any]:
-    """The study under each reading; returns a JSON-ready dict."""
+              workers: int | None = None, progress: Progress = QUIET, client: Any = None
+              ) -> dict[str, Any]:
+    """The study under each reading (on ``client``'s Dask cluster if given); returns a
+    JSON-ready dict."""
     res: dict[str, Any] = {"size": asdict(size), "tolerance": STUDY_TOL,
                            "paper_point": PAPER_POINT, "near": NEAR, "readings": {}}
     for k, rd in enumerate(readings, 1):
@@ -158,8 +161,7 @@ def run_study(model_name: str, readings: list[Any], size: StudySize,
         model = load_model(model_name, overrides)
         res["readings"][rd.key] = {"label": rd.label, **study_reading(
             model, size, workers, with_baselines=size.baselines_everywhere or k == 1,
-            progress=progress,
-            where=f"{k}/{len(readings)} ({rd.key})")}
+            progress=progress, where=f"{k}/{len(readings)} ({rd.key})", client=client)}
     return res
 
 

@@ -126,7 +126,8 @@ def _table(rows: list[dict[str, Any]]) -> list[str]:
 
 
 def reproduce(out: str | Path, *, model: str = "paper2023", study: str = "short",
-              workers: int | None = None, progress: Progress = QUIET) -> dict[str, Any]:
+              workers: int | None = None, progress: Progress = QUIET,
+              client: Any = None) -> dict[str, Any]:
     """Run every reading, write figures, ``summary.json`` and ``report.md`` into ``out``.
 
     Parameters
@@ -147,6 +148,10 @@ def reproduce(out: str | Path, *, model: str = "paper2023", study: str = "short"
         own work under ``if __name__ == "__main__":``, or passes ``workers=1``).
     progress : Progress, optional
         Where the phases and their counts go (default nowhere).
+    client : dask.distributed.Client, optional
+        Run the study's, the comparison's and the hardware section's batches on this
+        Dask cluster (the same numbers, bit for bit); the paper's runs under each
+        reading and the figures stay here.
 
     Returns the summary dict.
     """
@@ -161,7 +166,7 @@ def reproduce(out: str | Path, *, model: str = "paper2023", study: str = "short"
     # the study's and the comparison's lane kernels compile on the idle core meanwhile
     child = warm.start(model) if study in ("short", "full") else None
     try:
-        return _reproduce(out, model, study, sizes, workers, progress)
+        return _reproduce(out, model, study, sizes, workers, progress, client)
     finally:
         if child is not None and child.poll() is None:
             child.kill()
@@ -169,11 +174,11 @@ def reproduce(out: str | Path, *, model: str = "paper2023", study: str = "short"
 
 
 def _reproduce(out: str | Path, model: str, study: str, sizes: dict[str, Any],
-               workers: int | None, progress: Progress) -> dict[str, Any]:
+               workers: int | None, progress: Progress, client: Any) -> dict[str, Any]:
     from exoarm.reports import optimization_study as OS
 
-    opt_study = (OS.run_study(model, list(READINGS), sizes[study], workers, progress)
-                 if sizes[study] else None)
+    opt_study = (OS.run_study(model, list(READINGS), sizes[study], workers, progress,
+                              client) if sizes[study] else None)
     # after the study, whose lane kernels these runs share (4 to a vector; each lane is
     # bit for bit the run alone), so that no single-run kernel is compiled for them
     cases = [(reading, tol) for reading in READINGS for tol in TOLERANCES]
@@ -189,12 +194,12 @@ def _reproduce(out: str | Path, model: str, study: str, sizes: dict[str, Any],
                          "wall_time_s": result.stats.wall_time,
                          "compile_time_s": result.stats.compile_time})
             phase.advance()
-    controllers, compared = run_comparison(model, study, workers, progress)
+    controllers, compared = run_comparison(model, study, workers, progress, client)
     from exoarm.reports import hardware
 
     hw = hardware.run_hardware(model, controllers, study,
                                dict(zip(("H1", "H2"), PAPER_GAINS, strict=True)), workers,
-                               progress)
+                               progress, client)
     summary = {"model": model, "findings": findings(rows, opt_study, controllers, hw),
                "paper_rms_eF4": PAPER_RMS_EF4, "gains": PAPER_GAINS,
                "criteria": {"converge_rad": CONVERGE_TOL, "track_ratio": TRACK_RATIO,
@@ -298,7 +303,8 @@ COMPARE_SCENARIOS = ("step", "minimum-jerk")
 
 
 def run_comparison(model: str, study: str, workers: int | None = None,
-                   progress: Progress = QUIET) -> tuple[dict[str, Any] | None, dict]:
+                   progress: Progress = QUIET, client: Any = None
+                   ) -> tuple[dict[str, Any] | None, dict]:
     """Every controller of the library tuned by BCMO on RMS(e_F4) (CMA-ES beside it),
     under the readings and scenarios of :data:`COMPARE_PLAN`, at the study's tolerance;
     returns the comparisons (JSON-ready) and the final runs of the printed reading."""
@@ -317,7 +323,7 @@ def run_comparison(model: str, study: str, workers: int | None = None,
                      **OS.STUDY_TOL, **({"scenario.T": T} if T is not None else {})}
         result, final = C.compare(load_model(model, overrides), C.LIBRARY, scenario=sc,
                                   tune=True, budget=budget, seed=0, workers=workers,
-                                  methods=methods, progress=progress,
+                                  methods=methods, progress=progress, client=client,
                                   where=f"{k}/{len(todo)} ({rd.key}, {sc})")
         out["runs"][f"{rd.key}/{sc}"] = {"reading": rd.key, "label": rd.label, **result}
         if rd.key == "printed":
