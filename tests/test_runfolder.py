@@ -89,3 +89,29 @@ def test_a_target_taken_while_the_work_ran_keeps_both(tmp_path):
     kept = str(exc.value).rsplit("the results are in ", 1)[1]
     assert (Path(kept) / "result.txt").read_text() == "hours of work"
     assert [p.name for p in target.iterdir()] == ["theirs.txt"]
+
+
+def test_a_csv_written_in_chunks_is_the_file_pandas_writes_whole(tmp_path):
+    import io
+
+    import numpy as np
+    import pandas as pd
+
+    from exoarm.progress import Progress
+    from exoarm.runfolder import write_csv
+
+    values = np.random.default_rng(3).normal(size=(53, 3)) * 10.0 ** np.arange(-8, 10, 6)
+    values[4, 1], values[9, 2] = np.nan, np.inf
+    frame = pd.DataFrame(values, columns=["a_1", "b_1", "e_F_1"],
+                         index=pd.Index(np.arange(53) / 1000.0, name="t"))
+    frame.to_csv(tmp_path / "whole.csv", float_format="%.17g")
+    log = io.StringIO()
+    write_csv(tmp_path / "chunks.csv", frame, Progress(log, enabled=True), chunk=7)
+    assert (tmp_path / "chunks.csv").read_bytes() == (tmp_path / "whole.csv").read_bytes()
+    back = pd.read_csv(tmp_path / "chunks.csv", index_col="t")
+    np.testing.assert_array_equal(back.to_numpy(), values)   # every digit
+    assert "writing chunks.csv" in log.getvalue() and "53 of 53 rows" in log.getvalue()
+    quiet = io.StringIO()   # five chunks or fewer: no phase
+    write_csv(tmp_path / "short.csv", frame, Progress(quiet, enabled=True), chunk=11)
+    assert quiet.getvalue() == ""
+    assert (tmp_path / "short.csv").read_bytes() == (tmp_path / "whole.csv").read_bytes()

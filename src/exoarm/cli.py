@@ -76,19 +76,20 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from exoarm.figures import save_figures
     from exoarm.model.load import load_model
     from exoarm.progress import Progress
-    from exoarm.runfolder import run_folder, write_json
+    from exoarm.runfolder import run_folder, write_csv, write_json
     from exoarm.simulation.simulate import require_outputs, simulate
 
     model = load_model(args.model, _overrides(args.set))
     out = _out(args, Path("runs") / model.name)
     require_outputs([model], signals=args.csv or not args.no_figures)
-    result = simulate(model, progress=Progress())  # shows itself after a few seconds
+    progress = Progress()
+    result = simulate(model, progress=progress)  # shows itself after a few seconds
     summary = result.summary()
     with run_folder(out) as tmp:
         write_json(tmp / "summary.json", summary)
         write_json(tmp / "model.json", model.to_mapping())
         if args.csv:  # every digit: the numbers read back are the run's own
-            result.to_pandas().to_csv(tmp / "signals.csv", float_format="%.17g")
+            write_csv(tmp / "signals.csv", result.to_pandas(), progress)
         if not args.no_figures:
             save_figures(result, tmp)
     if args.json:

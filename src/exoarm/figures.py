@@ -19,8 +19,40 @@ if TYPE_CHECKING:
     from exoarm.simulation.result import SimulationResult
 
 KINDS = ("angles", "velocities", "forces")
+DRAWN = 50_000     # samples a line is drawn with as they are; longer ones are thinned
+BUCKETS = 5_000    # ... to the first, smallest, largest and last sample of each bucket
 FILES = {"angles": "fig3_joint_angles.png", "velocities": "fig4_joint_velocities.png",
          "forces": "fig5_interaction_forces.png"}
+
+
+def thinned(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The samples (t, y) a line is drawn with: all of them up to :data:`DRAWN`; of a
+    longer signal, the first and last sample and, in each of :data:`BUCKETS` runs of
+    consecutive samples, the smallest and the largest y, in time order.
+
+    Min-max thinning: in each run the line reaches the values it reaches with every
+    sample, and a spike of one sample stays; with about 4.5 runs a pixel column (some
+    1,100 across at 10 inches and 110 dpi), the figure looks the same. A long run (a
+    4,000 s scenario has 4 million samples a signal) draws in seconds and in a small
+    part of the memory. A nan in a bucket is kept (np.argmin and np.argmax pick it), so
+    a gap stays a gap.
+    """
+    n = len(t)
+    if n <= DRAWN:
+        return t, y
+    size = n // BUCKETS
+    body = y[:size * BUCKETS].reshape(BUCKETS, size)
+    start = np.arange(BUCKETS) * size
+    lo, hi = start + body.argmin(axis=1), start + body.argmax(axis=1)
+    rest = np.arange(size * BUCKETS, n)
+    extra = [] if rest.size == 0 else [rest[y[rest].argmin()], rest[y[rest].argmax()]]
+    keep = np.unique(np.concatenate([[0, n - 1], lo, hi, extra]).astype(np.int64))
+    return t[keep], y[keep]
+
+
+def _line(ax: Any, t: np.ndarray, y: np.ndarray, **style: Any) -> None:
+    """One signal against time on ``ax``, thinned where long (:func:`thinned`)."""
+    ax.plot(*thinned(t, y), **style)
 
 
 def _grid(count: int, ax: Any) -> tuple[Figure, np.ndarray]:
@@ -83,8 +115,8 @@ def plot_result(result: SimulationResult, kind: str = "angles", ax: Any = None) 
         fig, axes = _grid(n, ax)
         for c in range(n):
             a = axes[c]
-            a.plot(t, result.F_ds[:, c], color="tab:red", lw=1.2, label="desired $F_{ds}$")
-            a.plot(t, result.F_ms[:, c], color="tab:blue", lw=0.8, label="measured $F_{ms}$")
+            _line(a, t, result.F_ds[:, c], color="tab:red", lw=1.2, label="desired $F_{ds}$")
+            _line(a, t, result.F_ms[:, c], color="tab:blue", lw=0.8, label="measured $F_{ms}$")
             a.set_ylabel(f"link {result.model.cuffs[c].link} force (N)")
             a.set_title(f"cuff {c + 1}: RMS($e_F$) = {result.metrics.rms_eF[c]:.3f} N",
                         fontsize=9)
@@ -97,9 +129,9 @@ def plot_result(result: SimulationResult, kind: str = "angles", ax: Any = None) 
         sym, unit = ((r"\theta", "rad") if kind == "angles" else (r"\omega", "rad/s"))
         for j in range(n):
             a = axes[j]
-            a.plot(t, desired[:, j], color="tab:red", ls="--", lw=1.2,
-                   label=f"desired ${sym}_{{ds}}$")
-            a.plot(t, actual[:, j], color="tab:blue", lw=1.0, label=f"measured ${sym}$")
+            _line(a, t, desired[:, j], color="tab:red", ls="--", lw=1.2,
+                  label=f"desired ${sym}_{{ds}}$")
+            _line(a, t, actual[:, j], color="tab:blue", lw=1.0, label=f"measured ${sym}$")
             a.set_ylabel(f"${sym}_{j + 1}$ ({unit})")
         title = ("Joint angles (paper Fig. 3)" if kind == "angles"
                  else "Joint angular velocities (paper Fig. 4)")
@@ -145,12 +177,12 @@ def plot_overlay(results: Mapping[str, SimulationResult], kind: str = "angles") 
     for k, (label, r) in enumerate(results.items()):
         signal = {"angles": r.theta, "forces": r.F_H, "voltages": r.U_s}[kind]
         for i in range(n):
-            axes[i].plot(r.t, signal[:, i], lw=0.9, color=f"C{k}", label=label)
+            _line(axes[i], r.t, signal[:, i], lw=0.9, color=f"C{k}", label=label)
     for i in range(n):
         a = axes[i]
         if kind == "angles":
-            a.plot(first.t, first.theta_ds[:, i], color="k", ls="--", lw=1.0,
-                   label="intended")
+            _line(a, first.t, first.theta_ds[:, i], color="k", ls="--", lw=1.0,
+                  label="intended")
             a.set_ylabel(rf"$\theta_{i + 1}$ (rad)")
         elif kind == "forces":
             a.set_ylabel(f"cuff {i + 1} $F_H$ (N)")

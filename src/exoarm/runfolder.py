@@ -189,6 +189,29 @@ def write_json(path: Path, data: Any) -> None:
                     encoding="utf-8")
 
 
+CSV_ROWS = 20_000   # rows written at a time by :func:`write_csv`
+
+
+def write_csv(path: Path, frame: Any, progress: Any = None, *, chunk: int = CSV_ROWS
+              ) -> None:
+    """A pandas DataFrame as CSV, every digit (``%.17g``: the numbers read back are the
+    frame's own), ``chunk`` rows at a time; a frame of more than five chunks is a phase
+    of ``progress`` (a :class:`exoarm.progress.Progress`), since a million rows take
+    minutes. The file is the one ``frame.to_csv(path, float_format="%.17g")`` writes."""
+    import contextlib
+
+    n = len(frame)
+    long = progress is not None and n > 5 * chunk
+    phase = (progress.phase(f"writing {path.name}", n, "rows") if long
+             else contextlib.nullcontext())
+    with open(path, "w", encoding="utf-8", newline="") as f, phase as counter:
+        for start in range(0, max(n, 1), chunk):
+            part = frame.iloc[start:start + chunk]
+            part.to_csv(f, header=start == 0, float_format="%.17g")
+            if counter is not None:
+                counter.advance(len(part))
+
+
 def _finite(x: Any) -> Any:
     if isinstance(x, float) and not math.isfinite(x):
         return str(x)
