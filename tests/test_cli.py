@@ -200,3 +200,21 @@ def test_running_out_of_memory_anyway_is_one_line(tmp_path, monkeypatch, capsys)
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("exoarm: error: out of memory")
     assert "1.79 GiB" in lines[0] and not (tmp_path / "run").exists()
+
+
+def test_simulate_shows_the_csv_phase_and_quiet_silences_it(tmp_path, monkeypatch, capsys):
+    import exoarm.runfolder as R
+    from exoarm.cli import main
+
+    monkeypatch.delenv("EXOARM_PROGRESS", raising=False)
+    real = R.write_csv
+    # 501 rows in chunks of 10: long enough for a phase
+    monkeypatch.setattr(R, "write_csv", lambda path, frame, progress=None: real(
+        path, frame, progress, chunk=10))
+    args = ["simulate", "--set", "scenario.T=0.5", "--csv", "--no-figures", "--out"]
+    assert main([*args, str(tmp_path / "a")]) == 0
+    assert "exoarm: writing signals.csv: 501 of 501 rows" in capsys.readouterr().err
+    assert main([*args, str(tmp_path / "b"), "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
+    assert (tmp_path / "a" / "signals.csv").read_bytes() == \
+        (tmp_path / "b" / "signals.csv").read_bytes()

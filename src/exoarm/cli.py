@@ -82,7 +82,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     model = load_model(args.model, _overrides(args.set))
     out = _out(args, Path("runs") / model.name)
     require_outputs([model], signals=args.csv or not args.no_figures)
-    progress = Progress()
+    progress = Progress(enabled=False if args.quiet else None)
     result = simulate(model, progress=progress)  # shows itself after a few seconds
     summary = result.summary()
     with run_folder(out) as tmp:
@@ -396,6 +396,8 @@ def build_parser() -> argparse.ArgumentParser:
                           "forces N), the columns of SimulationResult.to_pandas()")
     sim.add_argument("--no-figures", action="store_true",
                      help="write no figures (they take most of a short run's time)")
+    sim.add_argument("--quiet", action="store_true",
+                     help="no progress or compile notices on stderr")
     sim.set_defaults(func=cmd_simulate)
     opt = command("optimize", "tune model fields with BCMO by simulation")
     opt.add_argument("model", nargs="?", default="paper2023",
