@@ -26,6 +26,13 @@ def planar():
     return exoarm.load_model("planar2")
 
 
+@pytest.fixture(autouse=True)
+def _no_scheduler_from_the_shell(monkeypatch):
+    """Tests run here unless they ask for a cluster: a developer's $EXOARM_SCHEDULER
+    (docs/cluster.md suggests exporting it) must not send them elsewhere."""
+    monkeypatch.delenv("EXOARM_SCHEDULER", raising=False)
+
+
 @pytest.fixture(scope="module")
 def client():
     """A client of a real Dask cluster started here: a LocalCluster of two one-thread

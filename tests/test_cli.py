@@ -218,3 +218,27 @@ def test_simulate_shows_the_csv_phase_and_quiet_silences_it(tmp_path, monkeypatc
     assert capsys.readouterr().err == ""
     assert (tmp_path / "a" / "signals.csv").read_bytes() == \
         (tmp_path / "b" / "signals.csv").read_bytes()
+
+
+def test_bad_input_is_found_before_the_scheduler_is_asked(tmp_path):
+    # $EXOARM_SCHEDULER names a port where nothing listens: the input's own error comes
+    # first, at once, not the scheduler's after Dask's 10 s of retries
+    import os
+    import time
+
+    (tmp_path / "mydocs").mkdir()
+    (tmp_path / "mydocs" / "thesis.txt").write_text("months of work")
+    env = {**os.environ, "EXOARM_SCHEDULER": "tcp://127.0.0.1:9"}
+    for args, field in [(("compare", "--tune", "--budget", "10"), "--budget"),
+                        (("compare", "--tune", "--controllers", "hybrid,nope"),
+                         "--controllers"),
+                        (("robustness", "--controllers", "hybrid"), "no [[uncertainty]]"),
+                        (("reproduce", "--out", "mydocs"), "--out mydocs"),
+                        (("optimize", "--vars", "cuffs.9.K=1:5"), "--vars cuffs.9.K")]:
+        t0 = time.perf_counter()
+        p = subprocess.run([sys.executable, "-m", "exoarm.cli", *args], cwd=tmp_path,
+                           capture_output=True, text=True, timeout=120, env=env)
+        lines = p.stderr.strip().splitlines()
+        assert p.returncode == 2 and len(lines) == 1 and field in lines[0], (args, p.stderr)
+        assert time.perf_counter() - t0 < 8.0, args
+    assert [x.name for x in (tmp_path / "mydocs").iterdir()] == ["thesis.txt"]

@@ -259,7 +259,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from exoarm.figures import save_overlays
     from exoarm.model.load import load_model
     from exoarm.progress import Progress
-    from exoarm.reports.compare import compare, table
+    from exoarm.reports.compare import compare, prepare, table
 
     if args.budget is not None and not args.tune:
         raise ModelError("--budget: the evaluations of tuning, so only with --tune (without "
@@ -271,6 +271,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
     model = load_model(args.model, _overrides(args.set))
     names = [c.strip() for c in args.controllers.split(",") if c.strip()]
     out = _out(args, Path("runs") / f"compare-{model.name}")
+    prepare(model, names, scenario=args.scenario, tune=args.tune, objective=args.objective,
+            budget=args.budget)  # every check before the cluster is asked
     with _cluster(args) if args.tune else contextlib.nullcontext() as client:
         result, runs = compare(model, names, scenario=args.scenario, tune=args.tune,
                                objective=args.objective, budget=args.budget, seed=args.seed,
@@ -286,7 +288,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
 def cmd_robustness(args: argparse.Namespace) -> int:
     from exoarm.model.load import load_model
     from exoarm.progress import Progress
-    from exoarm.reports.robustness import robustness, table, violin_figure
+    from exoarm.reports.robustness import prepare, robustness, table, violin_figure
 
     model = load_model(args.model, _overrides(args.set))
     names = ([c.strip() for c in args.controllers.split(",") if c.strip()]
@@ -294,6 +296,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     if names == []:
         raise ModelError(f"--controllers {args.controllers!r}: names no controller type")
     out = _out(args, Path("runs") / f"robustness-{model.name}")
+    prepare(model, names, samples=args.samples)  # every check before the cluster is asked
     with _cluster(args) as client:
         result = robustness(model, names, samples=args.samples, seed=args.seed,
                             workers=args.workers, client=client, store=args.store,
@@ -310,7 +313,10 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     if args.scheduler is not None and args.study == "none":
         raise ModelError("--scheduler: runs the study's simulations, so not with --study "
                          "none (the paper's runs alone run here)")
-    out = args.out if args.out is not None else "runs/reproduce"  # reproduce checks it
+    from exoarm.runfolder import check_target
+
+    out = args.out if args.out is not None else "runs/reproduce"
+    check_target(out)  # before the cluster is asked (reproduce checks it again)
     with _cluster(args) if args.study != "none" else contextlib.nullcontext() as client:
         reproduce(out, model=args.model, study=args.study, workers=args.workers,
                   progress=Progress(enabled=False if args.quiet else None), client=client)

@@ -19,40 +19,46 @@ if TYPE_CHECKING:
     from exoarm.simulation.result import SimulationResult
 
 KINDS = ("angles", "velocities", "forces")
-DRAWN = 50_000     # samples a line is drawn with as they are; longer ones are thinned
-BUCKETS = 5_000    # ... to the first, smallest, largest and last sample of each bucket
+DRAWN = 50_000     # samples a saved figure's line is drawn with as they are; longer ones
+BUCKETS = 5_000    # are thinned to the first, last, smallest, largest of each of these runs
 FILES = {"angles": "fig3_joint_angles.png", "velocities": "fig4_joint_velocities.png",
          "forces": "fig5_interaction_forces.png"}
 
 
 def thinned(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The samples (t, y) a line is drawn with: all of them up to :data:`DRAWN`; of a
-    longer signal, the first and last sample and, in each of :data:`BUCKETS` runs of
-    consecutive samples, the smallest and the largest y, in time order.
+    """The samples (t, y) of a 1-D signal that a saved figure draws: all of them up to
+    :data:`DRAWN`; of a longer signal, in each of :data:`BUCKETS` runs of consecutive
+    samples (of equal length to within one), the first, the last, the smallest and the
+    largest, and the first nan if the run has one, in time order.
 
-    Min-max thinning: in each run the line reaches the values it reaches with every
-    sample, and a spike of one sample stays; with about 4.5 runs a pixel column (some
-    1,100 across at 10 inches and 110 dpi), the figure looks the same. A long run (a
-    4,000 s scenario has 4 million samples a signal) draws in seconds and in a small
-    part of the memory. A nan in a bucket is kept (np.argmin and np.argmax pick it), so
-    a gap stays a gap.
+    This is M4 thinning: in each run the line reaches the values it reaches with every
+    sample and joins the runs as the full line does, and a spike of one sample stays;
+    with about 4.5 runs a pixel column (some 1,100 across at 10 inches and 110 dpi),
+    the figure looks the same. A long run (a 4,000 s scenario has 4 million samples a
+    signal) draws in seconds and in a small part of the memory. A nan stays a gap.
     """
     n = len(t)
     if n <= DRAWN:
         return t, y
-    size = n // BUCKETS
-    body = y[:size * BUCKETS].reshape(BUCKETS, size)
-    start = np.arange(BUCKETS) * size
-    lo, hi = start + body.argmin(axis=1), start + body.argmax(axis=1)
-    rest = np.arange(size * BUCKETS, n)
-    extra = [] if rest.size == 0 else [rest[y[rest].argmin()], rest[y[rest].argmax()]]
-    keep = np.unique(np.concatenate([[0, n - 1], lo, hi, extra]).astype(np.int64))
+    edges = np.arange(BUCKETS + 1) * n // BUCKETS
+    first, last = edges[:-1], edges[1:] - 1
+    # each run as a row, a short one padded with its own last sample
+    rows = np.minimum(first[:, None] + np.arange(n // BUCKETS + 1)[None, :], last[:, None])
+    vals = y[rows]
+    gap = np.isnan(vals)
+    lo = np.where(gap, np.inf, vals).argmin(axis=1)
+    hi = np.where(gap, -np.inf, vals).argmax(axis=1)
+    nan = gap.argmax(axis=1)
+    picked = [first, last, rows[np.arange(BUCKETS), lo], rows[np.arange(BUCKETS), hi],
+              rows[np.arange(BUCKETS), nan][gap.any(axis=1)]]
+    keep = np.unique(np.concatenate(picked))
     return t[keep], y[keep]
 
 
-def _line(ax: Any, t: np.ndarray, y: np.ndarray, **style: Any) -> None:
-    """One signal against time on ``ax``, thinned where long (:func:`thinned`)."""
-    ax.plot(*thinned(t, y), **style)
+def _line(ax: Any, t: np.ndarray, y: np.ndarray, thin: bool, **style: Any) -> None:
+    """One signal against time on ``ax``, thinned where long if ``thin``
+    (:func:`thinned`)."""
+    ax.plot(*(thinned(t, y) if thin else (t, y)), **style)
 
 
 def _grid(count: int, ax: Any) -> tuple[Figure, np.ndarray]:
@@ -93,7 +99,8 @@ def _save(fig: Figure, path: Path) -> Path:
     return path
 
 
-def plot_result(result: SimulationResult, kind: str = "angles", ax: Any = None) -> Figure:
+def plot_result(result: SimulationResult, kind: str = "angles", ax: Any = None, *,
+                thin: bool = False) -> Figure:
     """Draw one of the paper's figures.
 
     Parameters
@@ -102,6 +109,9 @@ def plot_result(result: SimulationResult, kind: str = "angles", ax: Any = None) 
     kind : {"angles", "velocities", "forces"}
     ax : matplotlib Axes or array of them, optional
         One per joint (angles, velocities) or per cuff (forces).
+    thin : bool
+        Draw a signal of more than :data:`DRAWN` samples thinned (:func:`thinned`), as
+        the saved figures do; off by default, so that a zoom shows every sample.
 
     Returns
     -------
@@ -115,8 +125,9 @@ def plot_result(result: SimulationResult, kind: str = "angles", ax: Any = None) 
         fig, axes = _grid(n, ax)
         for c in range(n):
             a = axes[c]
-            _line(a, t, result.F_ds[:, c], color="tab:red", lw=1.2, label="desired $F_{ds}$")
-            _line(a, t, result.F_ms[:, c], color="tab:blue", lw=0.8, label="measured $F_{ms}$")
+            _line(a, t, result.F_ds[:, c], thin, color="tab:red", lw=1.2, label="desired $F_{ds}$")
+            _line(a, t, result.F_ms[:, c], thin, color="tab:blue", lw=0.8,
+                  label="measured $F_{ms}$")
             a.set_ylabel(f"link {result.model.cuffs[c].link} force (N)")
             a.set_title(f"cuff {c + 1}: RMS($e_F$) = {result.metrics.rms_eF[c]:.3f} N",
                         fontsize=9)
@@ -129,9 +140,9 @@ def plot_result(result: SimulationResult, kind: str = "angles", ax: Any = None) 
         sym, unit = ((r"\theta", "rad") if kind == "angles" else (r"\omega", "rad/s"))
         for j in range(n):
             a = axes[j]
-            _line(a, t, desired[:, j], color="tab:red", ls="--", lw=1.2,
+            _line(a, t, desired[:, j], thin, color="tab:red", ls="--", lw=1.2,
                   label=f"desired ${sym}_{{ds}}$")
-            _line(a, t, actual[:, j], color="tab:blue", lw=1.0, label=f"measured ${sym}$")
+            _line(a, t, actual[:, j], thin, color="tab:blue", lw=1.0, label=f"measured ${sym}$")
             a.set_ylabel(f"${sym}_{j + 1}$ ({unit})")
         title = ("Joint angles (paper Fig. 3)" if kind == "angles"
                  else "Joint angular velocities (paper Fig. 4)")
@@ -145,16 +156,17 @@ def plot_result(result: SimulationResult, kind: str = "angles", ax: Any = None) 
 
 
 def save_figures(result: SimulationResult, folder: Path, prefix: str = "") -> list[Path]:
-    """Write the three figures as PNG files into ``folder``; returns their paths."""
-
-    return [_save(plot_result(result, kind), Path(folder) / f"{prefix}{FILES[kind]}")
+    """Write the three figures as PNG files into ``folder`` (long signals thinned:
+    :func:`thinned`); returns their paths."""
+    return [_save(plot_result(result, kind, thin=True), Path(folder) / f"{prefix}{FILES[kind]}")
             for kind in KINDS]
 
 
 OVERLAYS = ("angles", "forces", "voltages")
 
 
-def plot_overlay(results: Mapping[str, SimulationResult], kind: str = "angles") -> Figure:
+def plot_overlay(results: Mapping[str, SimulationResult], kind: str = "angles", *,
+                 thin: bool = False) -> Figure:
     """Several runs of one arm drawn over each other, one colour per run.
 
     Parameters
@@ -164,6 +176,9 @@ def plot_overlay(results: Mapping[str, SimulationResult], kind: str = "angles") 
     kind : {"angles", "forces", "voltages"}
         Joint angles (rad) with the intended ones dashed, the wearer's cuff forces F_H
         (N), or the motor voltages U (V) with the limits dotted.
+    thin : bool
+        Draw signals of more than :data:`DRAWN` samples thinned (:func:`thinned`), as
+        the saved overlays do.
 
     Returns
     -------
@@ -177,11 +192,11 @@ def plot_overlay(results: Mapping[str, SimulationResult], kind: str = "angles") 
     for k, (label, r) in enumerate(results.items()):
         signal = {"angles": r.theta, "forces": r.F_H, "voltages": r.U_s}[kind]
         for i in range(n):
-            _line(axes[i], r.t, signal[:, i], lw=0.9, color=f"C{k}", label=label)
+            _line(axes[i], r.t, signal[:, i], thin, lw=0.9, color=f"C{k}", label=label)
     for i in range(n):
         a = axes[i]
         if kind == "angles":
-            _line(a, first.t, first.theta_ds[:, i], color="k", ls="--", lw=1.0,
+            _line(a, first.t, first.theta_ds[:, i], thin, color="k", ls="--", lw=1.0,
                   label="intended")
             a.set_ylabel(rf"$\theta_{i + 1}$ (rad)")
         elif kind == "forces":
@@ -203,7 +218,8 @@ def plot_overlay(results: Mapping[str, SimulationResult], kind: str = "angles") 
 def save_overlays(results: Mapping[str, SimulationResult], folder: Path,
                   stem: str = "compare") -> list[Path]:
     """Write the three overlays into ``folder`` as ``<stem>_angles.png``,
-    ``<stem>_forces.png`` and ``<stem>_voltages.png``; returns their paths."""
+    ``<stem>_forces.png`` and ``<stem>_voltages.png`` (long signals thinned:
+    :func:`thinned`); returns their paths."""
 
-    return [_save(plot_overlay(results, kind), Path(folder) / f"{stem}_{kind}.png")
+    return [_save(plot_overlay(results, kind, thin=True), Path(folder) / f"{stem}_{kind}.png")
             for kind in OVERLAYS]

@@ -197,7 +197,9 @@ def write_csv(path: Path, frame: Any, progress: Any = None, *, chunk: int = CSV_
     """A pandas DataFrame as CSV, every digit (``%.17g``: the numbers read back are the
     frame's own), ``chunk`` rows at a time; a frame of more than five chunks is a phase
     of ``progress`` (a :class:`exoarm.progress.Progress`), since a million rows take
-    minutes. The file is the one ``frame.to_csv(path, float_format="%.17g")`` writes."""
+    minutes. For a frame of numbers the file is the one ``frame.to_csv(path,
+    float_format="%.17g")`` writes (pandas picks a datetime column's format per chunk);
+    a failure leaves a partial file, which :func:`run_folder` removes with the folder."""
     import contextlib
 
     n = len(frame)

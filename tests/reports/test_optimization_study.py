@@ -60,7 +60,8 @@ def test_new_points_are_simulated_longest_first_as_their_neighbours_predict(pape
 def test_the_short_study_runs_the_other_optimizers_under_the_first_reading_only(monkeypatch):
     calls = []
 
-    def record(model, size, workers=None, *, with_baselines=True, progress=None, where=""):
+    def record(model, size, workers=None, *, with_baselines=True, progress=None, where="",
+               client=None):
         calls.append((size.name, with_baselines))
         return {}
 

@@ -184,25 +184,9 @@ def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
     dict, dict of SimulationResult
         The comparison (JSON-ready) and each controller's final run.
     """
-    if not controllers:
-        raise ModelError("--controllers: name at least one controller type")
-    if len(set(controllers)) != len(controllers):
-        raise ModelError("--controllers: a controller is named twice")
-    if tune and budget < 2 * NP:
-        raise ModelError(f"--budget: at least {2 * NP} evaluations (NP {NP}, one "
-                         f"generation), got {budget}")
-    if tune:
-        require_rows(2 * len(controllers) * budget, f"--budget {budget}")
-    goal = parse_objective(objective or f"rms_eF{max(1, len(model.cuffs))}", len(model.cuffs))
-    if goal.robust:
-        raise ModelError(f"--objective {goal.text}: compare ranks single runs; use "
-                         "exoarm robustness for statistics over samples")
-    base = with_scenario(model, scenario)
-    models = {c: with_controller(base, c) for c in controllers}
-    require_outputs(list(models.values()), signals=True)  # the final runs, before tuning
+    goal, base, models = prepare(model, controllers, scenario=scenario, tune=tune,
+                                 objective=objective, budget=budget, methods=methods)
     t0 = time.perf_counter()
-    if tune and "BCMO" not in methods:
-        raise ValueError("methods: BCMO gives the tuned gains, so it must be among them")
     tuning = (tune_all(models, goal, budget, seed, workers, progress, where, methods,
                        client) if tune else {})
     t_tune = time.perf_counter() - t0
@@ -232,6 +216,34 @@ def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
              "rtol": model.solver.rtol, "atol": model.solver.atol,
              "controllers": entries, "ranking": ranking,
              "seconds": {"tuning": t_tune, "total": time.perf_counter() - t0}}, results)
+
+
+def prepare(model: Model, controllers: Sequence[str] = LIBRARY, *,
+            scenario: str | None = None, tune: bool = False, objective: str | None = None,
+            budget: int = 550, methods: Sequence[str] = METHODS
+            ) -> tuple[Objective, Model, dict[str, Model]]:
+    """The checks of :func:`compare` before anything runs or connects (the controllers,
+    the budget, the objective, the final runs' memory); returns the objective, the
+    model with its scenario, and each controller's model."""
+    if not controllers:
+        raise ModelError("--controllers: name at least one controller type")
+    if len(set(controllers)) != len(controllers):
+        raise ModelError("--controllers: a controller is named twice")
+    if tune and budget < 2 * NP:
+        raise ModelError(f"--budget: at least {2 * NP} evaluations (NP {NP}, one "
+                         f"generation), got {budget}")
+    if tune:
+        require_rows(2 * len(controllers) * budget, f"--budget {budget}")
+    goal = parse_objective(objective or f"rms_eF{max(1, len(model.cuffs))}", len(model.cuffs))
+    if goal.robust:
+        raise ModelError(f"--objective {goal.text}: compare ranks single runs; use "
+                         "exoarm robustness for statistics over samples")
+    base = with_scenario(model, scenario)
+    models = {c: with_controller(base, c) for c in controllers}
+    require_outputs(list(models.values()), signals=True)  # the final runs, before tuning
+    if tune and "BCMO" not in methods:
+        raise ValueError("methods: BCMO gives the tuned gains, so it must be among them")
+    return goal, base, models
 
 
 def _worst(values: Sequence[float]) -> float:

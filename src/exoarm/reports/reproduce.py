@@ -149,9 +149,10 @@ def reproduce(out: str | Path, *, model: str = "paper2023", study: str = "short"
     progress : Progress, optional
         Where the phases and their counts go (default nowhere).
     client : dask.distributed.Client, optional
-        Run the study's, the comparison's and the hardware section's batches on this
-        Dask cluster (the same numbers, bit for bit); the paper's runs under each
-        reading and the figures stay here.
+        Run the study's, the comparison's tunings' and the hardware section's batches
+        on this Dask cluster (the same numbers, bit for bit); the paper's runs under
+        each reading, the comparison's final runs, the hardware section's nominal runs
+        and the figures stay here.
 
     Returns the summary dict.
     """

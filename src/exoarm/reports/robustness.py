@@ -68,33 +68,15 @@ def robustness(model: Model, controllers: Sequence[str] | None = None, *, sample
     dict
         JSON-ready: per controller and metric the statistics, and each run's values.
     """
-    if not model.uncertainty:
-        raise ModelError(f"{model.name}: no [[uncertainty]] entries: nothing to sample "
-                         "(add them to the model file or with --set 'uncertainty=[...]', "
-                         "as exoarm robustness --help shows)")
-    if samples < 1:
-        raise ModelError(f"--samples: at least 1, got {samples}")
-    names = list(controllers or [model.controller.type])
-    require_rows(samples * len(names), f"--samples {samples}")
+    per = prepare(model, controllers, samples=samples, gains=gains)
+    names = list(per)
     rows = sample_model(model, samples, seed)
-    certain = replace(model, uncertainty=())  # rows re-validate only the model itself
     out: dict[str, Any] = {"model": model.name, "samples": samples, "seed": seed,
                            "uncertainty": [{"path": u.path, "distribution": u.distribution,
                                             "width": u.width, "relative": u.relative,
                                             "bounds": u.bounds, "nominal": u.nominal}
                                            for u in model.uncertainty],
                            "metrics": list(metric_names(model)), "controllers": {}}
-    per = {}  # every controller and its gains checked before anything runs
-    for c in names:
-        m = with_controller(certain, c)
-        if gains and c in gains:
-            m = m.with_overrides({f"controller.{p}": v for p, v in gains[c].items()})
-        try:  # each uncertain field must be one of this controller's model too
-            m.with_overrides({u.path: u.nominal for u in model.uncertainty})
-        except ModelError as exc:
-            raise ModelError(f"--controllers {c}: the [[uncertainty]] entries do not fit "
-                             f"it: {exc}") from None
-        per[c] = m
     cl = model.control_loop
     # the noise is seeded from the set's seed too: a store written before is not reused
     noise = {"noise_seeds": "seed, i"} if cl.discrete and cl.noise_std > 0 else {}
@@ -113,6 +95,34 @@ def robustness(model: Model, controllers: Sequence[str] | None = None, *, sample
             "values": values,
         }
     return out
+
+
+def prepare(model: Model, controllers: Sequence[str] | None = None, *, samples: int = 256,
+            gains: Mapping[str, Mapping[str, float]] | None = None) -> dict[str, Model]:
+    """The checks of :func:`robustness` before anything runs or connects: the model's
+    uncertain fields, the sample count, every controller with its gains. Returns each
+    controller's model, without the uncertainty (the rows re-validate only the model)."""
+    if not model.uncertainty:
+        raise ModelError(f"{model.name}: no [[uncertainty]] entries: nothing to sample "
+                         "(add them to the model file or with --set 'uncertainty=[...]', "
+                         "as exoarm robustness --help shows)")
+    if samples < 1:
+        raise ModelError(f"--samples: at least 1, got {samples}")
+    names = list(controllers or [model.controller.type])
+    require_rows(samples * len(names), f"--samples {samples}")
+    certain = replace(model, uncertainty=())
+    per = {}
+    for c in names:
+        m = with_controller(certain, c)
+        if gains and c in gains:
+            m = m.with_overrides({f"controller.{p}": v for p, v in gains[c].items()})
+        try:  # each uncertain field must be one of this controller's model too
+            m.with_overrides({u.path: u.nominal for u in model.uncertainty})
+        except ModelError as exc:
+            raise ModelError(f"--controllers {c}: the [[uncertainty]] entries do not fit "
+                             f"it: {exc}") from None
+        per[c] = m
+    return per
 
 
 STORE_CHUNK = 256  # samples per committed chunk with a store (a last one under
