@@ -53,12 +53,13 @@ def _check_common(args: argparse.Namespace) -> None:
 
 
 @contextlib.contextmanager
-def _cluster(args: argparse.Namespace) -> Iterator[Any]:
-    """The Dask client of ``--scheduler`` (or ``$EXOARM_SCHEDULER``), None for this
-    machine, closed when the block ends."""
+def _cluster(args: argparse.Namespace, wanted: bool = True) -> Iterator[Any]:
+    """The Dask client of ``--scheduler`` (or ``$EXOARM_SCHEDULER``), closed when the
+    block ends; None for this machine, or where the command sends nothing to a cluster
+    (``wanted`` False: the variable is not even read)."""
     from exoarm.simulation.cluster import connect
 
-    client = connect(args.scheduler)
+    client = connect(args.scheduler) if wanted else None
     try:
         yield client
     finally:
@@ -273,7 +274,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     out = _out(args, Path("runs") / f"compare-{model.name}")
     prepare(model, names, scenario=args.scenario, tune=args.tune, objective=args.objective,
             budget=args.budget)  # every check before the cluster is asked
-    with _cluster(args) if args.tune else contextlib.nullcontext() as client:
+    with _cluster(args, wanted=args.tune) as client:
         result, runs = compare(model, names, scenario=args.scenario, tune=args.tune,
                                objective=args.objective, budget=args.budget, seed=args.seed,
                                workers=args.workers, client=client,
@@ -317,7 +318,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
     out = args.out if args.out is not None else "runs/reproduce"
     check_target(out)  # before the cluster is asked (reproduce checks it again)
-    with _cluster(args) if args.study != "none" else contextlib.nullcontext() as client:
+    with _cluster(args, wanted=args.study != "none") as client:
         reproduce(out, model=args.model, study=args.study, workers=args.workers,
                   progress=Progress(enabled=False if args.quiet else None), client=client)
     print(f"wrote {out}/report.md")

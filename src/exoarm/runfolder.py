@@ -14,7 +14,7 @@ import os
 import shutil
 import tempfile
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
 
@@ -200,12 +200,9 @@ def write_csv(path: Path, frame: Any, progress: Any = None, *, chunk: int = CSV_
     minutes. For a frame of numbers the file is the one ``frame.to_csv(path,
     float_format="%.17g")`` writes (pandas picks a datetime column's format per chunk);
     a failure leaves a partial file, which :func:`run_folder` removes with the folder."""
-    import contextlib
-
     n = len(frame)
     long = progress is not None and n > 5 * chunk
-    phase = (progress.phase(f"writing {path.name}", n, "rows") if long
-             else contextlib.nullcontext())
+    phase = progress.phase(f"writing {path.name}", n, "rows") if long else nullcontext()
     with open(path, "w", encoding="utf-8", newline="") as f, phase as counter:
         for start in range(0, max(n, 1), chunk):
             part = frame.iloc[start:start + chunk]
