@@ -88,9 +88,13 @@ def _simulate(model: Model, rows: list[dict[str, Any]], metrics: str = "all") ->
         if len(rows) == 1:
             return [(None, -1, str(exc), time.perf_counter() - t0)]
         return [res for row in rows for res in _simulate(model, [row], metrics)]
-    wall = (time.perf_counter() - t0) / len(rows)
+    return _results(b, (time.perf_counter() - t0) / len(rows))
+
+
+def _results(b: Any, wall: float) -> list[Result]:
+    """Each run of the BatchResult ``b`` as a :data:`Result`, with ``wall`` s each."""
     return [(b.metrics[i].to_dict() if b.status[i] == 0 else None, int(b.status[i]),
-             b.messages[i], wall) for i in range(len(rows))]
+             b.messages[i], wall) for i in range(len(b.status))]
 
 
 def _on_cluster(model: Model, rows: list[dict[str, Any]], metrics: str,
@@ -114,16 +118,9 @@ def _on_cluster(model: Model, rows: list[dict[str, Any]], metrics: str,
     good = [row for i, row in enumerate(rows) if i not in rejected]
     b = simulate_batch(model, good, metrics=metrics, client=client) if good else None
     wall = (time.perf_counter() - t0) / max(1, len(rows))
-    out: list[Result] = []
-    k = 0
-    for i in range(len(rows)):
-        if i in rejected:
-            out.append((None, -1, rejected[i], wall))
-            continue
-        out.append((b.metrics[k].to_dict() if b.status[k] == 0 else None,  # type: ignore
-                    int(b.status[k]), b.messages[k], wall))  # type: ignore[union-attr]
-        k += 1
-    return out
+    ran = iter(_results(b, wall) if b is not None else [])
+    return [(None, -1, rejected[i], wall) if i in rejected else next(ran)
+            for i in range(len(rows))]
 
 
 def _worker_task(rows: list[dict[str, Any]], metrics: str) -> list[Result]:
