@@ -9,6 +9,7 @@ is left out of the quantiles and counted apart).
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
@@ -156,12 +157,13 @@ def _run(model: Model, rows: list[dict[str, float]], names: Sequence[str],
         todo = [i for i in range(n) if i not in known]
     else:
         todo = list(range(n))
-    starts = list(range(0, len(todo), STORE_CHUNK if db is not None else max(1, len(todo))))
-    if len(starts) > 1 and len(todo) - starts[-1] < CHUNK:
-        starts.pop()  # a short last chunk goes with the one before (a cluster's task)
+    size = STORE_CHUNK if db is not None else max(1, len(todo))
+    bounds = [*range(0, len(todo), size), len(todo)]
+    if len(bounds) > 2 and bounds[-1] - bounds[-2] < CHUNK:
+        del bounds[-2]  # a short last chunk goes with the one before (a cluster's task)
     try:
         with progress.phase(phase_name, len(todo)) as phase:
-            for start, end in zip(starts, [*starts[1:], len(todo)][:len(starts)], strict=True):
+            for start, end in itertools.pairwise(bounds):
                 chunk = todo[start:end]
                 b = _batch(model, [rows[i] for i in chunk], workers, client,
                            lambda d, s=start: phase.update(s + d))
