@@ -83,10 +83,20 @@ def differential_evolution(evaluate: Batch, bounds: Sequence[tuple[float, float]
     return wrapped.result()
 
 
+# CMA-ES's own arithmetic (exp and log in NumPy, an eigendecomposition in the BLAS)
+# rounds differently from one CPU to another (NumPy and OpenBLAS pick AVX-512 or AVX2
+# code at run time), and its path turns a difference in the last bit into another
+# point within a few generations. Its points are evaluated rounded to a grid of
+# 2^-20 of each side of the box (exactly: scaling by a power of two), so that the
+# points simulated, and the result, are the same on every CPU.
+CMA_GRID = 2.0 ** 20
+
+
 def cma_es(evaluate: Batch, bounds: Sequence[tuple[float, float]], budget: int,
            seed: int, popsize: int = 10) -> BaselineResult:
     """CMA-ES (the ``cma`` package) in the box scaled to [0, 1]^d, started at its centre
-    with sigma 0.3, population ``popsize``, until the budget is spent."""
+    with sigma 0.3, population ``popsize``, until the budget is spent; each point is
+    evaluated on the grid of :data:`CMA_GRID` steps per side nearest to it."""
     import cma
 
     b = np.asarray(bounds, dtype=float)
@@ -101,7 +111,7 @@ def cma_es(evaluate: Batch, bounds: Sequence[tuple[float, float]], budget: int,
     while wrapped.n < budget:
         with rng:
             U = np.array(es.ask())
-        vals = wrapped(lo + U * span)
+        vals = wrapped(lo + np.round(U * CMA_GRID) / CMA_GRID * span)
         with rng:
             es.tell(list(U), list(np.nan_to_num(vals, posinf=1e300)))
     return wrapped.result()

@@ -424,7 +424,8 @@ def _study_section(study: dict[str, Any] | None) -> list[str]:
         f"Study size `{size['name']}`: RMS(e_F4) on a {size['grid']} x {size['grid']} grid "
         f"over [1, 500]^2, BCMO with NP = {size['np_']}, MaxGen = {size['generations']}, "
         f"and at the same budget SciPy's differential evolution (population 25 d, "
-        "best1bin), CMA-ES (`cma`, population 10, sigma 0.3 of the box) and random "
+        "best1bin), CMA-ES (`cma`, population 10, sigma 0.3 of the box, its points on a "
+        "grid of 2^-20 of each side, the same on every CPU) and random "
         f"search, {size['seeds']} seeds each (0..{size['seeds'] - 1})"
         + ("" if size.get("baselines_everywhere", True) else
            f"; the three other methods only under the reading *{first}* (`--study full` "
