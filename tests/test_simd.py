@@ -1,4 +1,5 @@
-"""The 4-lane vector type: every operation lane by lane equals NumPy's float64 result."""
+"""The vector type of WIDTH lanes: every operation lane by lane equals NumPy's float64
+result."""
 
 from __future__ import annotations
 
@@ -10,56 +11,60 @@ import numpy as np
 from exoarm import _llvm, _simd
 from exoarm._simd import any_lane, insert, lane, load, select, splat, store
 
+W = _simd.WIDTH
+
 
 @numba.njit
 def _ops(a, b, out):
     x, y = load(a, 0), load(b, 0)
-    store(out, 0, x + y)
-    store(out, 4, x - y)
-    store(out, 8, x * y)
-    store(out, 12, x / y)
-    store(out, 16, -x)
-    store(out, 20, abs(x))
-    store(out, 24, _llvm.sqrt(abs(x)))
-    store(out, 28, math.floor(x))
-    store(out, 32, x ** 2)
-    store(out, 36, 2 * x + 0.5)          # int and float scalars broadcast
-    store(out, 40, 1.0 - x / 3)
-    store(out, 44, select(x < y, x, y))
-    store(out, 48, select((x >= y) | (x == y), 1.0, 0.0))
-    store(out, 52, select((x > y) & (x <= 1.0), 1.0, 0.0))
-    store(out, 56, select(x != x, 1.0, 0.0))
-    store(out, 60, insert(splat(7.0), 2, lane(x, 1)))
+    store(out, 0 * W, x + y)
+    store(out, 1 * W, x - y)
+    store(out, 2 * W, x * y)
+    store(out, 3 * W, x / y)
+    store(out, 4 * W, -x)
+    store(out, 5 * W, abs(x))
+    store(out, 6 * W, _llvm.sqrt(abs(x)))
+    store(out, 7 * W, math.floor(x))
+    store(out, 8 * W, x ** 2)
+    store(out, 9 * W, 2 * x + 0.5)          # int and float scalars broadcast
+    store(out, 10 * W, 1.0 - x / 3)
+    store(out, 11 * W, select(x < y, x, y))
+    store(out, 12 * W, select((x >= y) | (x == y), 1.0, 0.0))
+    store(out, 13 * W, select((x > y) & (x <= 1.0), 1.0, 0.0))
+    store(out, 14 * W, select(x != x, 1.0, 0.0))
+    store(out, 15 * W, insert(splat(7.0), 2, lane(x, 1)))
     return any_lane(x > 1e300), any_lane(x == x)
 
 
 def test_each_operation_matches_numpy(rng):
-    a = np.concatenate([rng.normal(0, 10, 3), [np.nan]])
-    b = np.concatenate([rng.normal(0, 10, 3), [2.0]])
+    a = np.concatenate([rng.normal(0, 10, W - 1), [np.nan]])
+    b = np.concatenate([rng.normal(0, 10, W - 1), [2.0]])
     b[1] = a[1]  # one equal pair
-    out = np.zeros(64)
+    out = np.zeros(16 * W)
     big, finite = _ops(a, b, out)
-    r = out.reshape(16, 4)
+    r = out.reshape(16, W)
+    inserted = np.full(W, 7.0)
+    inserted[2] = a[1]
     with np.errstate(invalid="ignore"):
         expect = [a + b, a - b, a * b, a / b, -a, np.abs(a), np.sqrt(np.abs(a)),
                   np.floor(a), a * a, 2.0 * a + 0.5, 1.0 - a / 3.0,
                   np.where(a < b, a, b), np.where((a >= b) | (a == b), 1.0, 0.0),
                   np.where((a > b) & (a <= 1.0), 1.0, 0.0), np.where(a != a, 1.0, 0.0),
-                  np.array([7.0, 7.0, a[1], 7.0])]
+                  inserted]
     for got, want in zip(r, expect, strict=True):
         np.testing.assert_array_equal(got, want)  # bit for bit, nan where numpy has nan
     assert not big and finite
 
 
 def test_lanes_and_width():
-    assert _simd.WIDTH == 4
-    v = np.arange(8.0)
-    out = np.zeros(8)
+    assert W in (4, 8)  # AVX2's 256-bit or AVX-512's 512-bit registers of doubles
+    v = np.arange(2.0 * W)
+    out = np.zeros(2 * W)
 
     @numba.njit
     def shift(v, out):
-        store(out, 4, load(v, 0))
-        store(out, 0, load(v, 4))
+        store(out, W, load(v, 0))
+        store(out, 0, load(v, W))
 
     shift(v, out)
-    np.testing.assert_array_equal(out, [4.0, 5.0, 6.0, 7.0, 0.0, 1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(out, np.concatenate([v[W:], v[:W]]))

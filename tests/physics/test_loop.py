@@ -1,6 +1,6 @@
-"""The closed loop (Eq. 3) written once: compiled for 4 runs in SIMD lanes, each lane is
-the one-run right-hand side bit for bit; sampled at 4 instants, each is the one-instant
-output."""
+"""The closed loop (Eq. 3) written once: compiled for WIDTH runs in SIMD lanes, each lane
+is the one-run right-hand side bit for bit; sampled at WIDTH instants, each is the
+one-instant output."""
 
 from __future__ import annotations
 
@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 
 from exoarm import layout as L
-from exoarm._simd import load, select, store
+from exoarm._simd import WIDTH, load, select, store
 from exoarm.physics import loop
 from exoarm.physics.pack import pack_batch
 from exoarm.simulation.choice import loop_choice
 
-N = 4
+N = WIDTH  # lanes of a vector
 
 
 @numba.njit
@@ -75,18 +75,20 @@ def test_angles_beyond_the_reduction_range(paper, rng):
     P = pack_batch(paper, [{}] * N)
     Y2 = rng.uniform(-1.0, 1.0, (8, N))
     Y2[1, 0], Y2[3, 2] = 3.0e6, -1.0e7
-    _compare(paper, P, Y2, np.array([1.0, 2.0e4, 3.0, 1.0e5]), np.ones(N))
+    T = 1.0 + np.arange(N)
+    T[1], T[3] = 2.0e4, 1.0e5
+    _compare(paper, P, Y2, T, np.ones(N))
 
 
 def test_not_positive_definite_lane_is_flagged(paper, rng):
     P = pack_batch(paper, [{}] * N)
     P[2, L.MOTOR_INERTIA + 1] = -50.0  # M of lane 2 indefinite
     OK = _compare(paper, P, rng.uniform(-1.0, 1.0, (8, N)), np.ones(N), np.ones(N))
-    np.testing.assert_array_equal(OK, [1.0, 1.0, 0.0, 1.0])
+    np.testing.assert_array_equal(OK, np.where(np.arange(N) == 2, 0.0, 1.0))
 
 
 @pytest.mark.parametrize("level", [L.FORCES, L.OUTPUTS])
-def test_four_instants_are_four_one_instant_outputs(paper, rng, level):
+def test_instants_in_lanes_are_one_instant_outputs(paper, rng, level):
     m = paper.with_overrides({"scenario.t_switch": 5.0, "scenario.before_switch": "shorted"})
     p = pack_batch(m, [{}])[0]
     sys = loop_choice(m, p)

@@ -10,7 +10,7 @@ import numba
 import numpy as np
 import pytest
 
-from exoarm._simd import load, store
+from exoarm._simd import WIDTH, load, store
 from exoarm.physics import trig
 
 
@@ -73,7 +73,7 @@ def test_polynomials_interpolate_the_series_at_chebyshev_nodes():
 def _lanes_sincos(x, out):
     s, c = trig.sincos(load(x, 0))
     store(out, 0, s)
-    store(out, 4, c)
+    store(out, WIDTH, c)
 
 
 def test_vector_lanes_and_branches_give_the_same_bits(rng):
@@ -81,13 +81,13 @@ def test_vector_lanes_and_branches_give_the_same_bits(rng):
     must give the bits of one definition, in every lane (libm's beyond 2^19 too)."""
     xs = np.concatenate([rng.uniform(-5e5, 5e5, 20000), rng.uniform(-10.0, 10.0, 20000),
                          [k * math.pi / 4 for k in range(-40, 41)], [0.0, -0.0, 1e7, 3e6]])
-    xs = xs[:len(xs) // 4 * 4]
-    out = np.zeros(8)
-    for k in range(0, len(xs), 4):
-        x = np.ascontiguousarray(xs[k:k + 4])
+    xs = xs[:len(xs) // WIDTH * WIDTH]
+    out = np.zeros(2 * WIDTH)
+    for k in range(0, len(xs), WIDTH):
+        x = np.ascontiguousarray(xs[k:k + WIDTH])
         _lanes_sincos(x, out)
-        for i in range(4):
+        for i in range(WIDTH):
             s, c = trig.sincos(float(x[i]))
-            assert (out[i], out[4 + i]) == (s, c)
+            assert (out[i], out[WIDTH + i]) == (s, c)
             if abs(x[i]) < trig.LIMIT:
                 assert trig._sincos_reduced(float(x[i])) == (s, c)
