@@ -57,7 +57,7 @@ def test_each_operation_matches_numpy(rng):
 
 
 def test_lanes_and_width():
-    assert W in (4, 8)  # AVX2's 256-bit or AVX-512's 512-bit registers of doubles
+    assert W == 4
     v = np.arange(2.0 * W)
     out = np.zeros(2 * W)
 
