@@ -41,8 +41,7 @@ def main() -> None:
         return b
 
     simulation.simulate_batch = timed  # batch_objective imports it when it is built
-    model = load_model("paper2023", {"cuffs.3.axis": reading.axis3,
-                                     "dynamics.variant": reading.variant, **study.STUDY_TOL})
+    model = load_model("paper2023", {**reading.overrides, **study.STUDY_TOL})
     res = study.study_reading(model, size, None)
     print(f"reading {key}, grid {size.grid} x {size.grid}: grid {res['seconds']['grid']:.1f} s, "
           f"optimizers {res['seconds']['optimizers']:.1f} s")

@@ -154,8 +154,7 @@ def run_study(model_name: str, readings: list[Any], size: StudySize,
     res: dict[str, Any] = {"size": asdict(size), "tolerance": STUDY_TOL,
                            "paper_point": PAPER_POINT, "near": NEAR, "readings": {}}
     for k, rd in enumerate(readings, 1):
-        overrides: dict[str, Any] = {"cuffs.3.axis": rd.axis3, "dynamics.variant": rd.variant,
-                                     **STUDY_TOL}
+        overrides: dict[str, Any] = {**rd.overrides, **STUDY_TOL}
         if size.T is not None:
             overrides["scenario.T"] = size.T
         model = load_model(model_name, overrides)

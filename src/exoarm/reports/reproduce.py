@@ -41,6 +41,11 @@ class Reading:
     axis3: str
     variant: str
 
+    @property
+    def overrides(self) -> dict[str, str]:
+        """The model-file fields that select this reading."""
+        return {"cuffs.3.axis": self.axis3, "dynamics.variant": self.variant}
+
 
 READINGS = (
     Reading("printed", "as printed (z3 axis, printed M)", "z", "paper"),
@@ -53,9 +58,7 @@ READINGS = (
 def _model(model_name: str, reading: Reading, tol: str) -> Model:
     """The paper's case under one reading and tolerance."""
     rtol, atol = TOLERANCES[tol]
-    overrides: dict[str, Any] = {"cuffs.3.axis": reading.axis3,
-                                 "dynamics.variant": reading.variant,
-                                 "solver.rtol": rtol, "solver.atol": atol,
+    overrides: dict[str, Any] = {**reading.overrides, "solver.rtol": rtol, "solver.atol": atol,
                                  "controller.H1": PAPER_GAINS[0],
                                  "controller.H2": PAPER_GAINS[1]}
     if tol == "ode45 default":
@@ -320,8 +323,7 @@ def run_comparison(model: str, study: str, workers: int | None = None,
     runs: dict[str, Any] = {}
     todo = [(rd, sc) for rd in READINGS if rd.key in keys for sc in COMPARE_SCENARIOS]
     for k, (rd, sc) in enumerate(todo, 1):
-        overrides = {"cuffs.3.axis": rd.axis3, "dynamics.variant": rd.variant,
-                     **OS.STUDY_TOL, **({"scenario.T": T} if T is not None else {})}
+        overrides = {**rd.overrides, **OS.STUDY_TOL, **({"scenario.T": T} if T is not None else {})}
         result, final = C.compare(load_model(model, overrides), C.LIBRARY, scenario=sc,
                                   tune=True, budget=budget, seed=0, workers=workers,
                                   methods=methods, progress=progress, client=client,

@@ -45,8 +45,7 @@ def objective_errors(model_name: str = "paper2023", *, points: int = 200, seed: 
     for rd in readings:
         vals = {}
         for tol in (*TOLERANCES, REFERENCE):
-            m = load_model(model_name, {"cuffs.3.axis": rd.axis3, "dynamics.variant": rd.variant,
-                                        "solver.rtol": tol, "solver.atol": tol})
+            m = load_model(model_name, {**rd.overrides, "solver.rtol": tol, "solver.atol": tol})
             b = simulate_batch(m, {"controller.H1": G[:, 0], "controller.H2": G[:, 1]},
                                workers=workers, metrics="forces")
             vals[tol] = np.where(b.status == 0, b.rms_eF[:, 3], np.nan)
