@@ -5,10 +5,10 @@
 Runs one reading of ``exoarm reproduce --study full`` (``printed`` by default; the grid
 100 x 100 unless GRID says otherwise): the grid, then BCMO, differential evolution,
 CMA-ES and random search with 20 seeds each in lockstep, as the study does. Each call of
-``simulate_batch`` is timed, and the table gives, by batch size, the batches, their
-runs, their time and the evaluations of the right-hand side per second. Equal rates
-for small and large batches mean that the lanes' throughput, not the batches' tails,
-bounds the study.
+``simulate_batch`` is timed (the phases on stderr as ``exoarm reproduce`` shows them),
+and the table gives, by batch size, the batches, their runs, their time and the
+evaluations of the right-hand side per second. Equal rates for small and large batches
+mean that the lanes' throughput, not the batches' tails, bounds the study.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ import numpy as np
 
 import exoarm.simulation.simulate as simulation
 from exoarm.model.load import load_model
+from exoarm.progress import Progress
 from exoarm.reports import optimization_study as study
 from exoarm.reports.reproduce import READINGS
 
@@ -42,7 +43,7 @@ def main() -> None:
 
     simulation.simulate_batch = timed  # batch_objective imports it when it is built
     model = load_model("paper2023", {**reading.overrides, **study.STUDY_TOL})
-    res = study.study_reading(model, size, None)
+    res = study.study_reading(model, size, None, progress=Progress(), where=key)
     print(f"reading {key}, grid {size.grid} x {size.grid}: grid {res['seconds']['grid']:.1f} s, "
           f"optimizers {res['seconds']['optimizers']:.1f} s")
     runs, seconds, evals = log[0]
