@@ -6,8 +6,8 @@ Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for bot
 
 (a) one exoarm simulation (states on the 1 kHz grid and the RMS force errors, like for
     like with (c)), and the same with every metric;
-(b) 500 simulations with different gains through ``exoarm.simulate_batch`` (4 runs per
-    thread in SIMD lanes; the force errors, then every metric), and the same with
+(b) 500 simulations with different gains through ``exoarm.simulate_batch`` (a vector
+    of runs per thread in SIMD lanes; the force errors, then every metric), and the same with
     ``lanes=False`` (one run per thread);
 (c) the same single case through ``benchmarks/paper_numpy.py`` (NumPy + solve_ivp RK45,
     t_eval on the 1 kHz grid), each run of it between runs of (a), so that the ratio
@@ -286,7 +286,10 @@ def main() -> None:
         lambda: exoarm.simulate_batch(sampled, few, metrics="forces"), max(2, rep // 3), 1)
 
     cores = os.cpu_count()
-    print(f"exoarm benchmark, {cores} cores, Python {sys.version.split()[0]}")
+    from exoarm._simd import WIDTH
+
+    print(f"exoarm benchmark, {cores} cores, {WIDTH} runs to a SIMD vector, "
+          f"Python {sys.version.split()[0]}")
     print("paper case, T = 20 s, rtol = atol = 1e-6, 1 kHz grid")
     print(f"load_model('paper2023'), fresh process, empty cache: {load:6.2f} s  [target <= 2]"
           " (best of 3)")

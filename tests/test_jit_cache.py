@@ -29,6 +29,23 @@ def test_cache_folder_is_keyed_by_source():
     assert _jit.numba.config.CACHE_DIR.endswith(f"numba-{_jit._source_hash()}")
 
 
+def test_each_lane_width_has_a_cache_folder_of_its_own():
+    import os
+    import subprocess
+    import sys
+
+    code = "import exoarm._jit as j; print(j.LANE_WIDTH, j.numba.config.CACHE_DIR)"
+    seen = {}
+    for width in ("4", "8"):
+        env = {**os.environ, "EXOARM_SIMD_WIDTH": width}
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                             text=True, check=True).stdout.split()
+        assert out[0] == width
+        seen[width] = out[1]
+    assert seen["4"] != seen["8"]
+    assert _jit.numba.config.CACHE_DIR == seen[str(_jit.LANE_WIDTH)]
+
+
 def test_an_empty_cache_variable_means_the_default_folder(tmp_path):
     import os
     import subprocess

@@ -4,6 +4,10 @@ result."""
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -56,8 +60,44 @@ def test_each_operation_matches_numpy(rng):
     assert not big and finite
 
 
+def _cpu_has_avx512f() -> bool:
+    """Whether this CPU has AVX-512 F, by the kernel's own list (Linux) where it has one,
+    else LLVM's."""
+    info = Path("/proc/cpuinfo")
+    if info.exists():
+        return any(line.startswith("flags") and "avx512f" in line.split()
+                   for line in info.read_text().splitlines())
+    import llvmlite.binding as ll
+
+    return bool(ll.get_host_cpu_features().get("avx512f"))
+
+
+def _width_in_a_process(value: str | None) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("EXOARM_SIMD_WIDTH", "NUMBA_CPU_FEATURES", "NUMBA_CPU_NAME")}
+    if value is not None:
+        env["EXOARM_SIMD_WIDTH"] = value
+    code = "from exoarm import _simd; print(_simd.WIDTH)"
+    return subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                          text=True)
+
+
+def test_width_follows_the_cpu_and_the_variable():
+    assert _width_in_a_process(None).stdout.strip() == ("8" if _cpu_has_avx512f() else "4")
+    assert _width_in_a_process("4").stdout.strip() == "4"
+    assert _width_in_a_process(" 8 ").stdout.strip() == "8"
+    if "EXOARM_SIMD_WIDTH" not in os.environ and "NUMBA_CPU_FEATURES" not in os.environ:
+        assert W == (8 if _cpu_has_avx512f() else 4)
+
+
+def test_a_bad_width_is_one_line_and_exit_2():
+    bad = _width_in_a_process("16")
+    assert bad.returncode == 2 and bad.stdout == ""
+    assert bad.stderr == "exoarm: EXOARM_SIMD_WIDTH must be 4 or 8, not '16'\n"
+
+
 def test_lanes_and_width():
-    assert W == 4
+    assert W in (4, 8)
     v = np.arange(2.0 * W)
     out = np.zeros(2 * W)
 

@@ -7,16 +7,21 @@ folder is keyed by a hash of every kernel source file, and any edit starts a cle
 The folder is ``$EXOARM_CACHE_DIR`` or ``~/.cache/exoarm``; inside it, a kernel's
 entries are found by its file's place in the package, so another checkout of the same
 sources loads them.
+
+It also fixes :data:`LANE_WIDTH`, how many runs of a batch share a SIMD vector, since
+the kernels are compiled for it and the cache folder is keyed by it too.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import sys
 from collections.abc import Callable
 from pathlib import Path
 
 import numba
+from numba.core.codegen import get_host_cpu_features
 
 from exoarm._linkonly import customize as customize_linking
 
@@ -34,8 +39,31 @@ def kernel_files() -> list[str]:
     return sorted(found)
 
 
+def _lane_width() -> int:
+    """8 where Numba compiles for a CPU with AVX-512 (a register holds 8 float64), else 4;
+    ``$EXOARM_SIMD_WIDTH`` (4 or 8) overrides. A lane's numbers do not depend on it.
+
+    With AVX2 alone a vector of 8 takes two of the CPU's sixteen vector registers, and 8
+    lanes run slower than 4 (``docs/performance.md``).
+    """
+    chosen = os.environ.get("EXOARM_SIMD_WIDTH", "").strip()
+    if chosen:
+        if chosen not in ("4", "8"):
+            print(f"exoarm: EXOARM_SIMD_WIDTH must be 4 or 8, not {chosen!r}", file=sys.stderr)
+            raise SystemExit(2)
+        return int(chosen)
+    features = (numba.config.CPU_FEATURES if numba.config.CPU_FEATURES is not None
+                else get_host_cpu_features())
+    return 8 if "+avx512f" in features.split(",") else 4
+
+
+LANE_WIDTH = _lane_width()
+"""Runs per SIMD vector in a batch (4 or 8): see :func:`_lane_width`."""
+
+
 def _source_hash() -> str:
     h = hashlib.sha256(numba.__version__.encode())
+    h.update(f"lanes={LANE_WIDTH}".encode())
     for name in kernel_files():
         h.update(name.encode())
         h.update((_HERE / name).read_bytes())
@@ -181,7 +209,7 @@ def jit(func: Callable) -> numba.core.registry.CPUDispatcher:
     every array passed to every call, which cost more than the physics itself); LLVM
     ``alwaysinline``; no fast-math freedom at all, so every operation is rounded as
     written: results do not depend on whether the CPU has fused multiply-add, and the
-    4-lane kernels of :mod:`exoarm._simd` reproduce the scalar kernels' bits (letting
+    lane kernels of :mod:`exoarm._simd` reproduce the scalar kernels' bits (letting
     LLVM contract ``a * b + c`` made a scalar batch ~10 % faster, but it contracts
     scalar and vector code differently: lane and scalar runs then differed in the last
     bit, and through step-size control by ~1e-5 N in RMS(e_F4) at 1e-8); and array

@@ -4,7 +4,7 @@ handling, and an atomic counter.
 ``math.sqrt`` compiles to a call of the C library's ``sqrt``, which LLVM guards with a
 branch (``x >= 0 ? sqrtsd : call sqrt``) so that errno is set for negative x; the
 branch keeps a loop around it from becoming SIMD code, and has no vector form.
-:func:`sqrt` is the ``llvm.sqrt`` intrinsic itself, for a float64 or a 4-lane vector:
+:func:`sqrt` is the ``llvm.sqrt`` intrinsic itself, for a float64 or a vector of lanes:
 the same correctly rounded result for every x (nan for x < 0), one instruction.
 """
 
@@ -17,12 +17,12 @@ from numba.extending import intrinsic
 
 @intrinsic
 def sqrt(typingctx, x):  # noqa: ARG001 (Numba's intrinsic signature)
-    """Square root of a float64 or of each lane of an :class:`exoarm._simd.F64x4`
+    """Square root of a float64 or of each lane of an :class:`exoarm._simd.F64Vec`
     (IEEE, correctly rounded; nan below 0)."""
-    from exoarm._simd import F64x4, f64x4, vector_call
+    from exoarm._simd import F64Vec, f64vec, vector_call
 
-    if isinstance(x, F64x4):
-        return f64x4(x), vector_call("sqrt")
+    if isinstance(x, F64Vec):
+        return f64vec(x), vector_call("sqrt")
     if not isinstance(x, types.Float):
         return None
     sig = types.float64(types.float64)

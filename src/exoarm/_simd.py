@@ -1,17 +1,18 @@
-"""A 4-lane float64 vector type for Numba, so the scalar physics runs on 4 trajectories.
+"""A float64 vector type for Numba, so the scalar physics runs on several trajectories.
 
-``F64x4`` is LLVM's ``<4 x double>``: arithmetic (``+ - * /``, unary ``-``, ``** 2``),
+``F64Vec`` is LLVM's ``<W x double>`` for W = :data:`WIDTH` lanes (8 with AVX-512,
+else 4: :data:`exoarm._jit.LANE_WIDTH`): arithmetic (``+ - * /``, unary ``-``, ``** 2``),
 ``abs``, :func:`exoarm._llvm.sqrt`, ``math.floor`` and comparisons work on it
 element-wise, mixed with float or int scalars (broadcast to every lane). So a pure
 arithmetic kernel written for floats (``exoarm.physics.saturation.saturation``,
 ``kinematics.compose_dh``, the components' equations, ...) compiles unchanged
 for vectors: Numba specializes it on the argument type, and each operation is one SIMD
-instruction on 4 lanes, each lane rounding exactly as the scalar code does. Branches on
-values cannot be vectorized: use :func:`select` (comparisons give a mask, ``F64x4Mask``).
+instruction on all lanes, each lane rounding exactly as the scalar code does. Branches on
+values cannot be vectorized: use :func:`select` (comparisons give a mask, ``F64VecMask``).
 
-Memory: a 2-D "slot array" of shape (slots, 4) holds slot s of lane l at ``[s, l]``;
+Memory: a 2-D "slot array" of shape (slots, W) holds slot s of lane l at ``[s, l]``;
 :func:`ld` and :func:`st` read and write a slot as a vector (and, for a 1-D array, as a
-float: the one-run form of the same code). :func:`load` and :func:`store` move 4
+float: the one-run form of the same code). :func:`load` and :func:`store` move W
 consecutive float64 of a 1-D array.
 """
 
@@ -32,35 +33,36 @@ from numba.extending import (
     unbox,
 )
 
-from exoarm._jit import INLINE
+from exoarm._jit import INLINE, LANE_WIDTH
 
-WIDTH = 4
+WIDTH = LANE_WIDTH
+"""Lanes of a vector: 8 on a CPU with AVX-512, else 4 (:func:`exoarm._jit._lane_width`)."""
 _D = ir.DoubleType()
 _V = ir.VectorType(_D, WIDTH)
 _M = ir.VectorType(ir.IntType(1), WIDTH)
 
 
-class F64x4(types.Type):
+class F64Vec(types.Type):
     def __init__(self) -> None:
-        super().__init__(name="F64x4")
+        super().__init__(name=f"F64x{WIDTH}")
 
 
-class F64x4Mask(types.Type):
+class F64VecMask(types.Type):
     def __init__(self) -> None:
-        super().__init__(name="F64x4Mask")
+        super().__init__(name=f"F64x{WIDTH}Mask")
 
 
-f64x4 = F64x4()
-f64x4mask = F64x4Mask()
+f64vec = F64Vec()
+f64vecmask = F64VecMask()
 
 
-@register_model(F64x4)
+@register_model(F64Vec)
 class _VecModel(models.PrimitiveModel):
     def __init__(self, dmm, fe_type):
         super().__init__(dmm, fe_type, _V)
 
 
-@register_model(F64x4Mask)
+@register_model(F64VecMask)
 class _MaskModel(models.PrimitiveModel):
     def __init__(self, dmm, fe_type):
         super().__init__(dmm, fe_type, _M)
@@ -75,7 +77,7 @@ def _splat_value(context, builder, value, ty):
 
 
 def _as_vec(context, builder, value, ty):
-    return value if isinstance(ty, F64x4) else _splat_value(context, builder, value, ty)
+    return value if isinstance(ty, F64Vec) else _splat_value(context, builder, value, ty)
 
 
 def _is_num(t) -> bool:
@@ -91,12 +93,12 @@ def splat(typingctx, x):  # noqa: ARG001
     def codegen(context, builder, sig, args):
         return _splat_value(context, builder, args[0], sig.args[0])
 
-    return f64x4(x), codegen
+    return f64vec(x), codegen
 
 
 @intrinsic
 def load(typingctx, arr, index):  # noqa: ARG001
-    """arr[index : index + 4] as a vector (arr: 1-D contiguous float64)."""
+    """arr[index : index + WIDTH] as a vector (arr: 1-D contiguous float64)."""
     if not (isinstance(arr, types.Array) and arr.dtype == types.float64):
         return None
 
@@ -108,13 +110,13 @@ def load(typingctx, arr, index):  # noqa: ARG001
         vptr = builder.bitcast(ptr, _V.as_pointer())
         return builder.load(vptr, align=8)
 
-    return f64x4(arr, index), codegen
+    return f64vec(arr, index), codegen
 
 
 @intrinsic
 def store(typingctx, arr, index, v):  # noqa: ARG001
-    """arr[index : index + 4] = v."""
-    if not (isinstance(arr, types.Array) and isinstance(v, F64x4)):
+    """arr[index : index + WIDTH] = v."""
+    if not (isinstance(arr, types.Array) and isinstance(v, F64Vec)):
         return None
 
     def codegen(context, builder, sig, args):
@@ -132,7 +134,7 @@ def store(typingctx, arr, index, v):  # noqa: ARG001
 @intrinsic
 def lane(typingctx, v, i):  # noqa: ARG001
     """Lane i of v as a float."""
-    if not isinstance(v, F64x4):
+    if not isinstance(v, F64Vec):
         return None
 
     def codegen(context, builder, sig, args):
@@ -149,10 +151,10 @@ def select(mask, a, b):
 
 @overload(select, jit_options=INLINE)
 def _ov_select(mask, a, b):
-    if isinstance(mask, F64x4Mask):
+    if isinstance(mask, F64VecMask):
         return lambda mask, a, b: _vselect(mask, a, b)
     if isinstance(mask, types.Boolean):
-        if isinstance(a, F64x4) or isinstance(b, F64x4):
+        if isinstance(a, F64Vec) or isinstance(b, F64Vec):
             return lambda mask, a, b: as_vector(a) if mask else as_vector(b)
         return lambda mask, a, b: a if mask else b
     return None
@@ -160,8 +162,8 @@ def _ov_select(mask, a, b):
 
 @intrinsic
 def _vselect(typingctx, mask, a, b):  # noqa: ARG001
-    if not isinstance(mask, F64x4Mask) or not (_is_num(a) or isinstance(a, F64x4)) \
-            or not (_is_num(b) or isinstance(b, F64x4)):
+    if not isinstance(mask, F64VecMask) or not (_is_num(a) or isinstance(a, F64Vec)) \
+            or not (_is_num(b) or isinstance(b, F64Vec)):
         return None
 
     def codegen(context, builder, sig, args):
@@ -169,13 +171,13 @@ def _vselect(typingctx, mask, a, b):  # noqa: ARG001
         vb = _as_vec(context, builder, args[2], sig.args[2])
         return builder.select(args[0], va, vb)
 
-    return f64x4(mask, a, b), codegen
+    return f64vec(mask, a, b), codegen
 
 
 @intrinsic
 def insert(typingctx, v, i, x):  # noqa: ARG001
     """v with lane i replaced by the scalar x."""
-    if not (isinstance(v, F64x4) and _is_num(x)):
+    if not (isinstance(v, F64Vec) and _is_num(x)):
         return None
 
     def codegen(context, builder, sig, args):
@@ -183,13 +185,13 @@ def insert(typingctx, v, i, x):  # noqa: ARG001
         val = context.cast(builder, args[2], sig.args[2], types.float64)
         return builder.insert_element(args[0], val, idx)
 
-    return f64x4(v, i, x), codegen
+    return f64vec(v, i, x), codegen
 
 
 @intrinsic
 def any_lane(typingctx, mask):  # noqa: ARG001
     """True if the mask holds in some lane."""
-    if not isinstance(mask, F64x4Mask):
+    if not isinstance(mask, F64VecMask):
         return None
 
     def codegen(context, builder, sig, args):
@@ -200,12 +202,12 @@ def any_lane(typingctx, mask):  # noqa: ARG001
 
 
 def _involves_vec(*ts) -> bool:
-    return any(isinstance(t, F64x4) for t in ts) and all(
-        isinstance(t, F64x4) or _is_num(t) for t in ts)
+    return any(isinstance(t, F64Vec) for t in ts) and all(
+        isinstance(t, F64Vec) or _is_num(t) for t in ts)
 
 
 def _both_masks(a, b) -> bool:
-    return isinstance(a, F64x4Mask) and isinstance(b, F64x4Mask)
+    return isinstance(a, F64VecMask) and isinstance(b, F64VecMask)
 
 
 def _binary(op_name: str):
@@ -219,7 +221,7 @@ def _binary(op_name: str):
             vb = _as_vec(context, builder, args[1], sig.args[1])
             return getattr(builder, op_name)(va, vb)  # no fast-math flags (exoarm._jit)
 
-        return f64x4(a, b), codegen
+        return f64vec(a, b), codegen
 
     return impl
 
@@ -237,17 +239,17 @@ def _compare(op: str):
                 return builder.fcmp_unordered(op, va, vb)
             return builder.fcmp_ordered(op, va, vb)
 
-        return f64x4mask(a, b), codegen
+        return f64vecmask(a, b), codegen
 
     return impl
 
 
 def vector_call(name: str):
-    """Codegen calling the LLVM intrinsic ``llvm.<name>.v4f64`` on one vector argument
+    """Codegen calling the LLVM intrinsic ``llvm.<name>.v<WIDTH>f64`` on one vector argument
     (also used by :func:`exoarm._llvm.sqrt` for vectors)."""
     def codegen(context, builder, sig, args):
         fnty = ir.FunctionType(_V, [_V])
-        fn = cgutils.get_or_insert_function(builder.module, fnty, f"llvm.{name}.v4f64")
+        fn = cgutils.get_or_insert_function(builder.module, fnty, f"llvm.{name}.v{WIDTH}f64")
         return builder.call(fn, [args[0]])
 
     return codegen
@@ -256,9 +258,9 @@ def vector_call(name: str):
 def _unary_intrinsic(name: str):
     @intrinsic
     def impl(typingctx, a):  # noqa: ARG001
-        if not isinstance(a, F64x4):
+        if not isinstance(a, F64Vec):
             return None
-        return f64x4(a), vector_call(name)
+        return f64vec(a), vector_call(name)
 
     return impl
 
@@ -269,13 +271,13 @@ _vsqrt, _vfloor, _vabs = (_unary_intrinsic(n) for n in ("sqrt", "floor", "fabs")
 
 @intrinsic
 def _vneg(typingctx, a):  # noqa: ARG001
-    if not isinstance(a, F64x4):
+    if not isinstance(a, F64Vec):
         return None
 
     def codegen(context, builder, sig, args):
         return builder.fneg(args[0])
 
-    return f64x4(a), codegen
+    return f64vec(a), codegen
 
 
 def _make_vector_overload(impl, accepts):
@@ -297,7 +299,7 @@ for _op, _cmp in ((operator.lt, "<"), (operator.le, "<="), (operator.gt, ">"),
 
 @overload(operator.neg, jit_options=INLINE)
 def _ov_neg(a):
-    if isinstance(a, F64x4):
+    if isinstance(a, F64Vec):
         return lambda a: _vneg(a)
     return None
 
@@ -311,7 +313,7 @@ def _mask_op(op_name: str):
         def codegen(context, builder, sig, args):
             return getattr(builder, op_name)(args[0], args[1])
 
-        return f64x4mask(a, b), codegen
+        return f64vecmask(a, b), codegen
 
     return impl
 
@@ -322,34 +324,34 @@ for _op, _impl in ((operator.or_, _mask_op("or_")), (operator.and_, _mask_op("an
 
 @overload(operator.pow, jit_options=INLINE)
 def _ov_pow(a, b):
-    if isinstance(a, F64x4) and isinstance(b, types.IntegerLiteral) and b.literal_value == 2:
+    if isinstance(a, F64Vec) and isinstance(b, types.IntegerLiteral) and b.literal_value == 2:
         return lambda a, b: _vmul(a, a)
     return None
 
 
 @overload(abs, jit_options=INLINE)
 def _ov_abs(a):
-    if isinstance(a, F64x4):
+    if isinstance(a, F64Vec):
         return lambda a: _vabs(a)
     return None
 
 
 @overload(math.floor, jit_options=INLINE)
 def _ov_floor(a):
-    if isinstance(a, F64x4):
+    if isinstance(a, F64Vec):
         return lambda a: _vfloor(a)
     return None
 
 
 @overload(math.sqrt, jit_options=INLINE)
 def _ov_sqrt(a):
-    if isinstance(a, F64x4):
+    if isinstance(a, F64Vec):
         return lambda a: _vsqrt(a)
     return None
 
 
 # ---------------------------------------------------------------------------------------
-# Generic access: one definition of an algorithm for one run and for 4 runs in lanes.
+# Generic access: one definition of an algorithm for one run and for WIDTH runs in lanes.
 #
 # A "slot array" is 1-D, shape (slots,), for one run, or 2-D, shape (slots, WIDTH),
 # C-contiguous, for WIDTH runs side by side (lane l of slot s at [s, l]). ``ld`` reads a
@@ -385,12 +387,12 @@ def _row_load(typingctx, arr, index):  # noqa: ARG001
         ptr = _row_pointer(context, builder, aryty, ary, idx)
         return builder.load(builder.bitcast(ptr, _V.as_pointer()), align=8)
 
-    return f64x4(arr, index), codegen
+    return f64vec(arr, index), codegen
 
 
 @intrinsic
 def _row_store(typingctx, arr, index, v):  # noqa: ARG001
-    if not (isinstance(arr, types.Array) and arr.ndim == 2 and isinstance(v, F64x4)):
+    if not (isinstance(arr, types.Array) and arr.ndim == 2 and isinstance(v, F64Vec)):
         return None
 
     def codegen(context, builder, sig, args):
@@ -486,7 +488,7 @@ def _ov_st(A, s, v):
         def impl(A, s, v):
             A[s] = v
         return impl
-    if _is_slots(A, 2) and isinstance(v, F64x4):
+    if _is_slots(A, 2) and isinstance(v, F64Vec):
         return lambda A, s, v: _row_store(A, s, v)
     if _is_slots(A, 2) and _is_num(v):
         return lambda A, s, v: _row_store(A, s, splat(v))
@@ -532,14 +534,14 @@ def _ov_lset(A, s, l, v):
 
 
 def lanes(z):
-    """How many runs a value of z's type holds side by side: 1 for a float, 4 for a
+    """How many runs a value of z's type holds side by side: 1 for a float, WIDTH for a
     vector (a compile-time constant)."""
     return 1
 
 
 @overload(lanes, jit_options=INLINE)
 def _ov_lanes(z):
-    if isinstance(z, F64x4):
+    if isinstance(z, F64Vec):
         return lambda z: WIDTH
     if _is_num(z) or isinstance(z, types.Boolean):
         return lambda z: 1
@@ -547,7 +549,7 @@ def _ov_lanes(z):
 
 
 def slots(z, n):
-    """A zeroed slot array of n slots for runs of z's type: shape (n,) or (n, 4)."""
+    """A zeroed slot array of n slots for runs of z's type: shape (n,) or (n, WIDTH)."""
     import numpy as np
 
     return np.zeros(n)
@@ -557,7 +559,7 @@ def slots(z, n):
 def _ov_slots(z, n):
     import numpy as np
 
-    if isinstance(z, F64x4):
+    if isinstance(z, F64Vec):
         return lambda z, n: np.zeros((n, WIDTH))
     if _is_num(z):
         return lambda z, n: np.zeros(n)
@@ -597,18 +599,18 @@ def _splat_mask(typingctx, b):  # noqa: ARG001
             v = builder.insert_element(v, bit, ir.Constant(ir.IntType(32), i))
         return v
 
-    return f64x4mask(b), codegen
+    return f64vecmask(b), codegen
 
 
 @intrinsic
 def _mask_not(typingctx, m):  # noqa: ARG001
-    if not isinstance(m, F64x4Mask):
+    if not isinstance(m, F64VecMask):
         return None
 
     def codegen(context, builder, sig, args):
         return builder.not_(args[0])
 
-    return f64x4mask(m), codegen
+    return f64vecmask(m), codegen
 
 
 def mask_not(m):
@@ -618,7 +620,7 @@ def mask_not(m):
 
 @overload(mask_not, jit_options=INLINE)
 def _ov_mask_not(m):
-    if isinstance(m, F64x4Mask):
+    if isinstance(m, F64VecMask):
         return lambda m: _mask_not(m)
     if isinstance(m, types.Boolean):
         return lambda m: not m
@@ -626,8 +628,8 @@ def _ov_mask_not(m):
 
 
 def _mixed_mask(a, b) -> bool:
-    return ((isinstance(a, F64x4Mask) and isinstance(b, types.Boolean))
-            or (isinstance(a, types.Boolean) and isinstance(b, F64x4Mask)))
+    return ((isinstance(a, F64VecMask) and isinstance(b, types.Boolean))
+            or (isinstance(a, types.Boolean) and isinstance(b, F64VecMask)))
 
 
 @overload(operator.or_, jit_options=INLINE)
@@ -655,7 +657,7 @@ def as_vector(x):
 
 @overload(as_vector, jit_options=INLINE)
 def _ov_as_vector(x):
-    if isinstance(x, F64x4):
+    if isinstance(x, F64Vec):
         return lambda x: x
     if _is_num(x):
         return lambda x: splat(x)
@@ -677,7 +679,7 @@ def _ov_zero_like(A):
 
 
 class _VectorMarker:
-    """The Python object typed as a 4-lane vector (:data:`VECTOR`)."""
+    """The Python object typed as a vector (:data:`VECTOR`)."""
 
     def __repr__(self) -> str:
         return "exoarm._simd.VECTOR"
@@ -685,14 +687,14 @@ class _VectorMarker:
 
 VECTOR = _VectorMarker()
 """Pass to a generic kernel where a value's type selects the mode: it arrives as a
-vector of zeros, so the kernel compiles for 4 lanes (0.0 selects one run)."""
+vector of zeros, so the kernel compiles for WIDTH lanes (0.0 selects one run)."""
 
 
 @typeof_impl.register(_VectorMarker)
 def _typeof_marker(val, c):
-    return f64x4
+    return f64vec
 
 
-@unbox(F64x4)
+@unbox(F64Vec)
 def _unbox_marker(typ, obj, c):
     return NativeValue(ir.Constant(_V, [0.0] * WIDTH))

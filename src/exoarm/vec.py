@@ -1,8 +1,8 @@
 """What a component's equations may use to run in SIMD lanes as well as in one run.
 
-In a batch, exoarm evaluates 4 runs at once: the signals a component receives
-(:mod:`exoarm.physics.signals`) and its parameters may then be 4-lane vectors. An
-equation written with these compiles for both:
+In a batch, exoarm evaluates a vector of runs at once (8 with AVX-512, else 4): the
+signals a component receives (:mod:`exoarm.physics.signals`) and its parameters may
+then be vectors. An equation written with these compiles for both:
 
 - arithmetic ``+ - * /``, unary ``-``, ``x ** 2``, ``abs``, ``math.floor``, mixing
   vectors with plain numbers;

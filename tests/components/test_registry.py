@@ -100,7 +100,7 @@ def test_a_law_without_a_vector_form_runs_one_run_per_thread(paper, capfd):
     rows = [{"controller.U": u} for u in (0.5, 1.0, 1.5)]
     b = exoarm.simulate_batch(model, rows, workers=2)
     assert not b.lanes
-    assert "not for 4-lane vectors: controller 'test-bang'" in capfd.readouterr().err
+    assert "not for SIMD lanes: controller 'test-bang'" in capfd.readouterr().err
     for i, row in enumerate(rows):
         single = exoarm.simulate(model, overrides=row)
         assert b.metrics[i] == single.metrics
@@ -118,7 +118,7 @@ def test_a_law_that_does_not_compile_is_one_line(paper, capfd):
     with pytest.raises(exoarm.ModelError) as exc:
         exoarm.simulate(model)
     # an error in every mode: no notice that the vector mode was given up for another
-    assert "not for 4-lane vectors" not in capfd.readouterr().err
+    assert "not for SIMD lanes" not in capfd.readouterr().err
     msg = str(exc.value)
     assert "\n" not in msg and msg.startswith("controller 'test-broken': does not compile: "
                                               "Unknown attribute 'theta_error' of type "

@@ -118,6 +118,34 @@ def test_a_run_alone_borrows_a_compiled_lane_kernel(paper, monkeypatch):
     assert lone.metrics == alone.metrics
 
 
+def test_a_batch_gives_the_same_bits_at_either_lane_width(paper):
+    """8 runs to a vector (AVX-512) or 4: the same numbers, to the bit, in a batch whose
+    size fills neither width evenly."""
+    import os
+    import subprocess
+    import sys
+
+    from exoarm import _simd
+
+    other = 4 if _simd.WIDTH == 8 else 8
+    code = """if True:
+        import exoarm
+        from exoarm import _simd
+        rows = [{"controller.H1": 10.0 + 37.0 * k, "controller.H2": 480.0 - 41.0 * k}
+                for k in range(11)]
+        b = exoarm.simulate_batch(exoarm.load_model("paper2023"), rows, workers=2)
+        print(_simd.WIDTH, b.rms_eF.tobytes().hex(), b.nfev.tobytes().hex())
+    """
+    rows = [{"controller.H1": 10.0 + 37.0 * k, "controller.H2": 480.0 - 41.0 * k}
+            for k in range(11)]
+    here = exoarm.simulate_batch(paper, rows, workers=2)
+    assert np.all(here.status == 0)
+    env = {**os.environ, "EXOARM_SIMD_WIDTH": str(other)}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                         text=True, check=True).stdout.split()
+    assert out == [str(other), here.rms_eF.tobytes().hex(), here.nfev.tobytes().hex()]
+
+
 def test_batch_equals_single_runs(paper):
     gains = [(101.0, 343.0), (20.0, 450.0), (300.0, 10.0)]
     batch = exoarm.simulate_batch(paper, [{"controller.H1": h1, "controller.H2": h2}

@@ -12,7 +12,7 @@
 The decorated function receives the signals of its port (:mod:`exoarm.physics.signals`)
 followed by its parameters, in the declared order (a per-joint parameter as the value
 of the joint in question). It is compiled with Numba and inlined into the loop; in
-batches it also runs on 4-lane vectors when it uses only what :mod:`exoarm.vec` lists.
+batches it also runs on SIMD vectors of several runs when it uses only what :mod:`exoarm.vec` lists.
 Decorating registers the type for model files (``[controller] type = "joint-pd"``) and
 binds the equations to it; nothing else is needed.
 """

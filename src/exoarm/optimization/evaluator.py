@@ -1,7 +1,7 @@
 """Evaluating candidate points by simulation, over worker processes.
 
 Each point is one simulation (metrics only). Points go out in chunks of up to
-:data:`CHUNK`, each simulated as one batch (4 at a time in SIMD lanes where the model
+:data:`CHUNK`, each simulated as one batch (in SIMD lanes where the model
 allows; a point's numbers do not depend on its chunk). Workers receive the model
 itself (the frozen dataclasses, pickled), not its file.
 With ``workers > 1`` chunks go to a pool of processes (spawned, so that no
@@ -43,8 +43,9 @@ class Evaluation:
 _WORKER: dict[str, Any] = {}
 
 CHUNK = 8
-"""Most points per task: two rounds of a worker's 4 lanes, small enough that the chunks
-of a generation keep every process busy to the end."""
+"""Most points per task: one or two vectors of a worker's lanes (8 or 4,
+:data:`exoarm._jit.LANE_WIDTH`), small enough that the chunks of a generation keep every
+process busy to the end."""
 
 
 def _die_with_parent() -> None:

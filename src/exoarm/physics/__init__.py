@@ -1,6 +1,6 @@
 """The closed loop's physics, written once as pure compiled functions.
 
-Generic over one run and 4 runs in SIMD lanes (:mod:`exoarm._simd`); the component
+Generic over one run and several runs in SIMD lanes (:mod:`exoarm._simd`); the component
 types it calls are chosen at compile time (:mod:`~exoarm.physics.dispatch`). Modules,
 in the order the right-hand side uses them:
 

@@ -6,7 +6,7 @@ workspace (:data:`exoarm.layout.W_R`, :data:`~exoarm.layout.W_O`). Joint j (0-ba
 turns about the z axis of frame j, through its origin.
 
 Every function here is generic (:mod:`exoarm._simd`): with 1-D arrays it computes one
-run, with 2-D slot arrays 4 runs at once.
+run, with 2-D slot arrays a vector of runs at once.
 """
 
 from __future__ import annotations
@@ -62,7 +62,7 @@ def _put_trig(w: np.ndarray, j: int, s: float, c: float) -> None:
 @jit
 def _joint_trig_each(y: np.ndarray, n: int, w: np.ndarray) -> None:
     """:func:`joint_trig` one joint at a time (a joint's slot holds a float, or a vector
-    of 4 runs' angles)."""
+    of several runs' angles)."""
     for j in range(n):
         s, c = sincos(ld(y, j))
         _put_trig(w, j, s, c)

@@ -5,9 +5,9 @@ controller has a state of its own)]``. The components
 (arm dynamics, wearer, desired force, force sensor, intent, controller) are the ones a
 :class:`~exoarm.physics.dispatch.Choice` selects; this module is the wiring between
 them, written once. Every function is generic (:mod:`exoarm._simd`): with 1-D arrays it
-evaluates one run; with 2-D slot arrays 4 runs side by side in SIMD lanes, each lane
+evaluates one run; with 2-D slot arrays several runs side by side in SIMD lanes, each lane
 rounding exactly as the one-run code does; with the parameters 1-D and the state and
-workspace 2-D, one run at 4 instants (how the output grid is sampled).
+workspace 2-D, one run at several instants, one to a lane (how the output grid is sampled).
 
 Every quantity the figures and metrics need is left in the workspace by :func:`outputs`,
 which :func:`evaluate` calls, so sampling an output costs one call and no second

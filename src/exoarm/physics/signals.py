@@ -1,7 +1,7 @@
 """What a component's equations receive: the signals at one cuff, one joint, one instant.
 
-Each is a named tuple. In a single run every field is a float; in a batch running 4 runs
-side by side in SIMD lanes (:mod:`exoarm._simd`) a field may be a 4-lane vector instead,
+Each is a named tuple. In a single run every field is a float; in a batch running several runs
+side by side in SIMD lanes (:mod:`exoarm._simd`) a field may be a vector instead,
 so a component written with arithmetic, comparisons and :mod:`exoarm.vec` runs in both.
 Angles rad, speeds rad/s, torques N m, forces N, time s.
 """

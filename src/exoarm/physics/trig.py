@@ -6,7 +6,7 @@ instructions of a simulation: a call per value, ~90 instructions each, and every
 floating-point register saved around each call. Here they are short polynomials that
 LLVM inlines, evaluated by Estrin's scheme so that their dependency chains stay short:
 the right-hand side waits on them first. The quadrant is chosen with selects instead of
-branches, so that the same code runs on 4-lane vectors (:mod:`exoarm._simd`).
+branches, so that the same code runs on vectors of lanes (:mod:`exoarm._simd`).
 
 Method (Cody & Waite range reduction, then polynomials): ``x = k pi/2 + r`` with
 ``k = round(2 x / pi)`` and ``|r| <= pi/4``; ``r`` is computed as
@@ -79,7 +79,7 @@ def _cos_poly(z: float) -> float:
 @jit
 def _sincos_reduced(x: float) -> tuple:
     """(sin x, cos x) for ``|x| < LIMIT``, the quadrant chosen by selects, not branches,
-    so that the same code compiles for a float and for a 4-lane vector."""
+    so that the same code compiles for a float and for a vector of lanes."""
     k = math.floor(x * TWO_OVER_PI + 0.5)
     r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3
     q = k - 4.0 * math.floor(0.25 * k)  # k mod 4, exact for |k| < 2^52

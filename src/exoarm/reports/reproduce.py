@@ -183,7 +183,7 @@ def _reproduce(out: str | Path, model: str, study: str, sizes: dict[str, Any],
 
     opt_study = (OS.run_study(model, list(READINGS), sizes[study], workers, progress,
                               client) if sizes[study] else None)
-    # after the study, whose lane kernels these runs share (4 to a vector; each lane is
+    # after the study, whose lane kernels these runs share (a vector of them; each lane is
     # bit for bit the run alone), so that no single-run kernel is compiled for them
     cases = [(reading, tol) for reading in READINGS for tol in TOLERANCES]
     rows = []
@@ -526,8 +526,8 @@ def _report(summary: dict[str, Any], rows: list[dict[str, Any]],
            for kind in ("angles", "forces")] if controllers else []),
         "## Runs",
         "",
-        "The runs of each arm dynamics (printed M, Lagrangian M) go four to a vector in "
-        "SIMD lanes, each lane bit for bit the run alone; the wall time is the four's.",
+        "The runs of each arm dynamics (printed M, Lagrangian M) share SIMD vectors, each "
+        "lane bit for bit the run alone; the wall time is their vector's.",
         "",
         "| Reading | Tolerance | RMS(e_F) links 1..4 (N) | evaluations | wall (s) |",
         "|---|---|---|---|---|",

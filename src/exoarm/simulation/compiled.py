@@ -264,7 +264,7 @@ def prepare_any(dispatcher: Any, candidates: Sequence[tuple[tuple, str]]) -> tup
     """Compile ``dispatcher`` for the first of ``candidates`` ((args, what), vector
     modes first) that compiles, and return those args.
 
-    A component that does not compile for 4-lane vectors (it branches on a value, or
+    A component that does not compile for SIMD vectors (it branches on a value, or
     calls a function with no vector form) makes the vector modes fail to type; the next
     candidate, one run or one instant at a time, is used instead, with a notice once
     per combination. If none compiles, the components' code has an error: a
@@ -290,7 +290,7 @@ def prepare_any(dispatcher: Any, candidates: Sequence[tuple[tuple, str]]) -> tup
             why = why or _SCALAR_ONLY[key]
             continue
         if why and not said and not quiet:
-            print(f"exoarm: not for 4-lane vectors: {_user_parts(sys_)} ({why}); running "
+            print(f"exoarm: not for SIMD lanes: {_user_parts(sys_)} ({why}); running "
                   f"{what} kernels instead (see exoarm.vec)", file=sys.stderr, flush=True)
         if cheap[1] is not None and sig in dispatcher.overloads:
             _PREPARED.add(cheap)

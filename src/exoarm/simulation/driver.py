@@ -1,4 +1,4 @@
-"""Integrating rows of packed parameter vectors, one run per lane, 1 or 4 lanes per thread.
+"""Integrating rows of packed parameter vectors, one run per lane, 1 or a vector's lanes per thread.
 
 :func:`run_rows` is the one integration loop. Each of its lanes runs one row of the
 batch with its own time, step size and stage; every step attempt evaluates the
@@ -173,9 +173,9 @@ def stage_slots(z, n, ny):
 
 @overload(stage_slots, jit_options={"forceinline": True})
 def _ov_stage_slots(z, n, ny):
-    from exoarm._simd import F64x4
+    from exoarm._simd import F64Vec
 
-    if isinstance(z, F64x4):
+    if isinstance(z, F64Vec):
         return lambda z, n, ny: np.zeros((n, ny, WIDTH))
     return lambda z, n, ny: np.zeros((n, ny))
 
@@ -417,7 +417,7 @@ def run_rows(sys, z, zs, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.n
     ----------
     sys : Choice
         The system and method.
-    z, zs : float or F64x4
+    z, zs : float or F64Vec
         Only their types matter: a float for one lane, a vector for 4 (from Python,
         0.0 or :data:`exoarm._simd.VECTOR`).
     P : numpy.ndarray
@@ -578,7 +578,7 @@ def row_args(P: np.ndarray, acc: np.ndarray, cnt: np.ndarray, info: np.ndarray,
 
 def batch(args: tuple, threads: int) -> None:
     """Run :func:`run_rows` with ``args`` (``sys, z, zs`` then :func:`row_args`) on up to
-    ``threads`` threads, as many as have rows to take (4 to a thread in lanes).
+    ``threads`` threads, as many as have rows to take (a vector's lanes to a thread).
 
     The kernel releases the GIL, so Python threads run it side by side; each takes the
     next row not yet taken (the shared counter) until none is left. A batch and a single

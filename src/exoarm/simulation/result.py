@@ -284,7 +284,7 @@ class BatchResult:
     metrics : list of Metrics
         The full metrics of each run.
     lanes : bool
-        Whether the runs went 4 at a time through SIMD lanes (their numbers are the
+        Whether the runs went through SIMD lanes, a vector at a time (their numbers are the
         same either way).
     """
 

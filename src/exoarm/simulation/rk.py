@@ -7,7 +7,7 @@ coefficients in order: a stage with one coefficient is ``y + (h a) k``, one with
 ``y + h (a_1 k_1 + a_2 k_2 + ...)`` (MATLAB's ode45 and SciPy's RK45 round so).
 
 Generic over the runs it advances (:mod:`exoarm._simd`): with 1-D arrays one run, with
-2-D slot arrays 4 runs side by side, each lane with its own time and step size, the
+2-D slot arrays a vector's runs side by side, each lane with its own time and step size, the
 right-hand side evaluated for all lanes at once. The right-hand side is the chosen
 system's (:mod:`exoarm.simulation.systems`).
 """

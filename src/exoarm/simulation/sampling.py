@@ -1,4 +1,4 @@
-"""The output grid: where a step's outputs are sampled, and how, up to 4 at a time.
+"""The output grid: where a step's outputs are sampled, and how, up to a vector's lanes at a time.
 
 After every accepted step the driver hands its grid times in ``(t, t_new]`` (and, with
 ``solver.refine``, ode45's own output points) to :func:`emit`. Each instant's state comes

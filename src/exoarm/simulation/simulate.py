@@ -141,11 +141,11 @@ def simulate_many(models: Sequence[Model], *, check: bool = True,
     """Simulate several models' scenarios, each result as :func:`simulate` gives it.
 
     Models that share a compiled loop (component types, structure) and an output grid run
-    together, four at a time in SIMD lanes on one thread, each lane bit for bit the run
-    that :func:`simulate` makes alone; a model that shares them with no other runs alone
-    (in the lane kernel if that is compiled and the single run's is not). Each result's
-    ``stats.wall_time`` and ``stats.compile_time`` are then those of its group, and its
-    trajectories are views of its group's one array.
+    together, in SIMD lanes on one thread (8 runs to a vector with AVX-512, else 4), each
+    lane bit for bit the run that :func:`simulate` makes alone; a model that shares them
+    with no other runs alone (in the lane kernel if that is compiled and the single run's
+    is not). Each result's ``stats.wall_time`` and ``stats.compile_time`` are then those
+    of its group, and its trajectories are views of its group's one array.
 
     Parameters
     ----------
@@ -312,7 +312,7 @@ def simulate_batch(model: Model,
 
     Rows are grouped by the loop they need (component types and structure: joints, D-H
     rows, cuffs and masses on their links), one compiled loop each. A group with more
-    runs than threads goes four runs at a time through SIMD lanes, others one run at a
+    runs than threads goes through SIMD lanes, a vector of runs at a time, others one run at a
     time per thread. Either way each run's numbers are bit for bit those of
     :func:`simulate`.
 
@@ -460,7 +460,7 @@ def one_run_loaded(sys: Choice) -> bool:
 def _modes(sys: Choice, rest: tuple, lanes: bool,
            shared: bool = False) -> list[tuple[tuple, str]]:
     """The kernels ``prepare_any`` tries for :func:`driver.run_rows` with ``rest``
-    (:func:`driver.row_args`): 4 runs in lanes first if ``lanes``, then one run, then
+    (:func:`driver.row_args`): runs in lanes first if ``lanes``, then one run, then
     one run at one instant at a time, the one-run kernels of
     :func:`_one_run_choice`."""
     one_sys = _one_run_choice(sys, rest, shared)
