@@ -114,7 +114,7 @@ def _serialize_cache_writes() -> None:
     """Make Numba's cache writes safe between processes.
 
     A kernel's cache entries (one per signature: every combination of components, one
-    lane or four) share one index file, which Numba updates by reading it, adding the
+    lane or a vector) share one index file, which Numba updates by reading it, adding the
     new entry and writing it back, and it names the new data file by the first number
     that index does not use. Two processes that compile two signatures of one kernel
     at once (``exoarm reproduce`` and its warm-up child, the test suite's workers, a

@@ -227,7 +227,7 @@ def _library_caller(kind: str, only: str | None = None) -> Any:
             if only is None:
                 lines.append(f"    if code == {code}:")
                 pad = "        "
-            if kind == "scenario":  # as vectors where the time is one (4 instants)
+            if kind == "scenario":  # as vectors where the time is one (instants in lanes)
                 lines += [f"{pad}a, b = {call}", f"{pad}return a + s.t * 0.0, b + s.t * 0.0"]
             elif k.spec.states:
                 lines.append(f"{pad}return {call}")

@@ -70,11 +70,11 @@ def _joint_trig_each(y: np.ndarray, n: int, w: np.ndarray) -> None:
 
 @jit
 def _joint_trig_across(y: np.ndarray, n: int, w: np.ndarray) -> None:
-    """:func:`joint_trig` of one run, 4 joints per vector: the angles y[j..j+3] are one
-    vector for :func:`~exoarm.physics.trig.sincos` (each lane rounds as the one-angle
-    call does), so that one polynomial serves 4 joints. Lanes past joint n - 1 hold
-    speeds, whose results are not stored; the last joints go one by one where the state
-    has no 4 values from j on."""
+    """:func:`joint_trig` of one run, WIDTH joints per vector: the angles
+    y[j..j+WIDTH-1] are one vector for :func:`~exoarm.physics.trig.sincos` (each lane
+    rounds as the one-angle call does), so that one polynomial serves several joints.
+    Lanes past joint n - 1 hold speeds, whose results are not stored; the last joints go
+    one by one where the state has no WIDTH values from j on."""
     j = 0
     while j < n and j + WIDTH <= y.shape[0]:
         s, c = sincos(load(y, j))

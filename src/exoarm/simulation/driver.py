@@ -418,7 +418,7 @@ def run_rows(sys, z, zs, P: np.ndarray, store: bool, Yout: np.ndarray, acc: np.n
     sys : Choice
         The system and method.
     z, zs : float or F64Vec
-        Only their types matter: a float for one lane, a vector for 4 (from Python,
+        Only their types matter: a float for one lane, a vector for WIDTH (from Python,
         0.0 or :data:`exoarm._simd.VECTOR`).
     P : numpy.ndarray
         (rows, SIZE) packed parameters; all rows share one structure when lanes > 1.

@@ -1,15 +1,15 @@
-"""The output grid: where a step's outputs are sampled, and how, up to a vector's lanes at a time.
+"""The output grid: where a step's outputs are sampled, and how, a vector of them at a time.
 
 After every accepted step the driver hands its grid times in ``(t, t_new]`` (and, with
 ``solver.refine``, ode45's own output points) to :func:`emit`. Each instant's state comes
 from the method's dense output (:func:`~exoarm.simulation.rk.dense_weights`), or is the
 step's own end state where the time is the step's end, and waits in its lane's group
-(``G``, ``SY``) until the group holds 4 instants, possibly of several steps: then the
-system evaluates the outputs of all 4 at once, with the parameters of the one run and
-the group's lanes as the 4 instants (:func:`flush`). What waits is evaluated at the end
-of each segment (the last step of stage 1 or 2), at every step of a sampled loop
-(whose held command changes at each tick), and, by the driver, when a run fails. The
-metrics are summed sample by sample in time order
+(``G``, ``SY``) until the group holds as many instants as a vector has lanes, possibly of
+several steps: then the system evaluates the outputs of all of them at once, with the
+parameters of the one run and the group's lanes as the instants (:func:`flush`). What
+waits is evaluated at the end of each segment (the last step of stage 1 or 2), at every
+step of a sampled loop (whose held command changes at each tick), and, by the driver,
+when a run fails. The metrics are summed sample by sample in time order
 (:func:`exoarm.simulation.systems.record`), so the numbers do not depend on how the
 samples were grouped, and the states are stored only for a run that keeps them.
 """

@@ -2,7 +2,7 @@
 
 A run stores only its states on the output grid; the forces, torques and voltages the
 figures show are the loop's outputs (:func:`exoarm.physics.loop.outputs`) at those
-states, evaluated here 4 instants at a time.
+states, evaluated here a vector of instants at a time.
 """
 
 from __future__ import annotations
