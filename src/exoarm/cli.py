@@ -501,7 +501,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="optimization study: short (30 x 30 grid, 2 seeds, the other "
                           "optimizers under the first reading only; the default, a few "
                           "minutes on 2 cores), full (100 x 100 grid, 20 seeds, every "
-                          "optimizer under every reading; 20 to 45 minutes on 2 cores), "
+                          "optimizer under every reading; 15 to 40 minutes on 2 cores), "
                           "quick (test-sized), none (the reproduction table and figures "
                           "only: no study, controller comparison or hardware section)")
     rep.add_argument("--workers", type=int, default=None, help="threads (default all cores)")

@@ -168,7 +168,7 @@ def reproduce(out: str | Path, *, model: str = "paper2023", study: str = "short"
     from exoarm.reports import warm
 
     # the study's and the comparison's lane kernels compile on the idle core meanwhile
-    child = warm.start(model) if study in ("short", "full") else None
+    child = warm.start(model, study) if study in ("short", "full") else None
     try:
         return _reproduce(out, model, study, sizes, workers, progress, client)
     finally:
