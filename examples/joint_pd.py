@@ -7,7 +7,7 @@ Selected from a model file (``[model] components = ["joint_pd.py"]`` and
         --set controller.type=joint-pd --set controller.Kp=40 --set controller.Kd=4
 
 or from Python after importing this file. It runs compiled in single runs and, since
-it uses only arithmetic, 4 runs at a time in SIMD lanes in batches.
+it uses only arithmetic, a vector of runs at a time in SIMD lanes in batches.
 
 The law returns a joint torque, so it reaches the motors through their inverse static
 model (``drive="inverse-static"``: the voltage that gives that torque, clipped at

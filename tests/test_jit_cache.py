@@ -26,7 +26,8 @@ def test_every_kernel_file_is_hashed():
 
 
 def test_cache_folder_is_keyed_by_source():
-    assert _jit.numba.config.CACHE_DIR.endswith(f"numba-{_jit._source_hash()}")
+    assert Path(_jit.numba.config.CACHE_DIR) == (_jit.CACHE_DIR / f"numba-{_jit._source_hash()}"
+                                                 / f"lanes-{_jit.LANE_WIDTH}")
 
 
 def test_each_lane_width_has_a_cache_folder_of_its_own():
@@ -43,6 +44,9 @@ def test_each_lane_width_has_a_cache_folder_of_its_own():
         assert out[0] == width
         seen[width] = out[1]
     assert seen["4"] != seen["8"]
+    # one folder of the sources holds both widths, so clearing other sources keeps both
+    assert Path(seen["4"]).parent == Path(seen["8"]).parent
+    assert (Path(seen["4"]).name, Path(seen["8"]).name) == ("lanes-4", "lanes-8")
     assert _jit.numba.config.CACHE_DIR == seen[str(_jit.LANE_WIDTH)]
 
 

@@ -72,11 +72,14 @@ def _cpu_has_avx512f() -> bool:
     return bool(ll.get_host_cpu_features().get("avx512f"))
 
 
-def _width_in_a_process(value: str | None) -> subprocess.CompletedProcess:
+def _width_in_a_process(value: str | None,
+                        extra: dict[str, str] | None = None) -> subprocess.CompletedProcess:
     env = {k: v for k, v in os.environ.items()
-           if k not in ("EXOARM_SIMD_WIDTH", "NUMBA_CPU_FEATURES", "NUMBA_CPU_NAME")}
+           if k not in ("EXOARM_SIMD_WIDTH", "NUMBA_CPU_FEATURES", "NUMBA_CPU_NAME",
+                        "NUMBA_ENABLE_AVX")}
     if value is not None:
         env["EXOARM_SIMD_WIDTH"] = value
+    env.update(extra or {})
     code = "from exoarm import _simd; print(_simd.WIDTH)"
     return subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                           text=True)
@@ -86,8 +89,18 @@ def test_width_follows_the_cpu_and_the_variable():
     assert _width_in_a_process(None).stdout.strip() == ("8" if _cpu_has_avx512f() else "4")
     assert _width_in_a_process("4").stdout.strip() == "4"
     assert _width_in_a_process(" 8 ").stdout.strip() == "8"
-    if "EXOARM_SIMD_WIDTH" not in os.environ and "NUMBA_CPU_FEATURES" not in os.environ:
+    if not {"EXOARM_SIMD_WIDTH", "NUMBA_CPU_FEATURES", "NUMBA_CPU_NAME",
+            "NUMBA_ENABLE_AVX"} & set(os.environ):
         assert W == (8 if _cpu_has_avx512f() else 4)
+
+
+def test_width_follows_the_features_numba_compiles_for():
+    # on any CPU: the features Numba is told to target decide, not the host's
+    avx512 = {"NUMBA_CPU_NAME": "generic", "NUMBA_CPU_FEATURES": "+avx2,+avx512f,+fma"}
+    avx2 = {"NUMBA_CPU_NAME": "generic", "NUMBA_CPU_FEATURES": "+avx2,-avx512f,+fma"}
+    assert _width_in_a_process(None, avx512).stdout.strip() == "8"
+    assert _width_in_a_process(None, avx2).stdout.strip() == "4"
+    assert _width_in_a_process("8", avx2).stdout.strip() == "8"
 
 
 def test_a_bad_width_is_one_line_and_exit_2():

@@ -4,12 +4,11 @@ Kernels are compiled by Numba with ``cache=True``, so a second process loads mac
 code instead of compiling again. Numba invalidates a cached kernel only when its own
 source file changes, not when a kernel it calls (in another file) does; so the cache
 folder is keyed by a hash of every kernel source file, and any edit starts a clean one.
-The folder is ``$EXOARM_CACHE_DIR`` or ``~/.cache/exoarm``; inside it, a kernel's
-entries are found by its file's place in the package, so another checkout of the same
-sources loads them.
-
-It also fixes :data:`LANE_WIDTH`, how many runs of a batch share a SIMD vector, since
-the kernels are compiled for it and the cache folder is keyed by it too.
+The folder is ``numba-<hash>/lanes-<width>`` under ``$EXOARM_CACHE_DIR`` or
+``~/.cache/exoarm``: it also fixes :data:`LANE_WIDTH`, how many runs of a batch share a
+SIMD vector, since the kernels are compiled for it. Inside it, a kernel's entries are
+found by its file's place in the package, so another checkout of the same sources
+loads them.
 """
 
 from __future__ import annotations
@@ -63,7 +62,6 @@ LANE_WIDTH = _lane_width()
 
 def _source_hash() -> str:
     h = hashlib.sha256(numba.__version__.encode())
-    h.update(f"lanes={LANE_WIDTH}".encode())
     for name in kernel_files():
         h.update(name.encode())
         h.update((_HERE / name).read_bytes())
@@ -72,7 +70,8 @@ def _source_hash() -> str:
 
 # an empty EXOARM_CACHE_DIR= means unset, not the working folder
 CACHE_DIR = Path(os.environ.get("EXOARM_CACHE_DIR") or Path.home() / ".cache" / "exoarm")
-numba.config.CACHE_DIR = str(CACHE_DIR / f"numba-{_source_hash()}")
+# a folder per version of the kernel sources, and in it one per lane width
+numba.config.CACHE_DIR = str(CACHE_DIR / f"numba-{_source_hash()}" / f"lanes-{LANE_WIDTH}")
 
 
 def _cache_by_place_in_package() -> None:

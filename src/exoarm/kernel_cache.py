@@ -1,7 +1,7 @@
 """The compiled-kernel cache on disk: what it holds, and clearing what no longer serves.
 
 Kernels are cached in one folder per version of the kernel sources
-(``numba-<hash>``, :mod:`exoarm._jit`) under ``$EXOARM_CACHE_DIR`` or
+(``numba-<hash>``, :mod:`exoarm._jit`; in it a folder per lane width) under ``$EXOARM_CACHE_DIR`` or
 ``~/.cache/exoarm``. A new exoarm (or an edited checkout) starts a folder of its own
 and leaves the older ones, tens of MB each, which nothing removes by itself:
 ``exoarm cache`` lists them and ``exoarm cache --clear`` removes those of other
@@ -35,8 +35,9 @@ class Folder:
 
 
 def current() -> Path:
-    """The folder of this exoarm's kernel sources (it may not exist yet)."""
-    return Path(numba.config.CACHE_DIR)
+    """The folder of this exoarm's kernel sources, for every lane width (it may not
+    exist yet)."""
+    return Path(numba.config.CACHE_DIR).parent
 
 
 def folders(root: Path = CACHE_DIR) -> list[Folder]:

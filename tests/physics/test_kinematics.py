@@ -166,10 +166,11 @@ def _trig_kernels():
 
 @pytest.mark.parametrize("n, ny", [(1, 2), (2, 4), (3, 6), (3, 7), (4, 8), (5, 6), (5, 10),
                                    (6, 7), (6, 12), (7, 14)])
-def test_joint_trig_of_one_run_four_joints_at_a_time_matches_one_at_a_time(n, ny):
-    """One run's joint cos/sin, 4 joints per vector (with a one-by-one tail where the
-    state is short), are bit for bit the one-joint-at-a-time values, in their slots;
-    an angle beyond the polynomial's range (the C library's) among them too."""
+def test_joint_trig_of_one_run_a_vector_of_joints_matches_one_at_a_time(n, ny):
+    """One run's joint cos/sin, a vector's width of joints at a time (with a one-by-one
+    tail where the state is short), are bit for bit the one-joint-at-a-time values, in
+    their slots; an angle beyond the polynomial's range (the C library's) among them
+    too."""
     from exoarm.layout import W_CS, W_SIZE
 
     across, each = _trig_kernels()

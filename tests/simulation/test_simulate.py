@@ -134,16 +134,16 @@ def test_a_batch_gives_the_same_bits_at_either_lane_width(paper):
         rows = [{"controller.H1": 10.0 + 37.0 * k, "controller.H2": 480.0 - 41.0 * k}
                 for k in range(11)]
         b = exoarm.simulate_batch(exoarm.load_model("paper2023"), rows, workers=2)
-        print(_simd.WIDTH, b.rms_eF.tobytes().hex(), b.nfev.tobytes().hex())
+        print(_simd.WIDTH, b.lanes, b.rms_eF.tobytes().hex(), b.nfev.tobytes().hex())
     """
     rows = [{"controller.H1": 10.0 + 37.0 * k, "controller.H2": 480.0 - 41.0 * k}
             for k in range(11)]
     here = exoarm.simulate_batch(paper, rows, workers=2)
-    assert np.all(here.status == 0)
+    assert np.all(here.status == 0) and here.lanes
     env = {**os.environ, "EXOARM_SIMD_WIDTH": str(other)}
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                          text=True, check=True).stdout.split()
-    assert out == [str(other), here.rms_eF.tobytes().hex(), here.nfev.tobytes().hex()]
+    assert out == [str(other), "True", here.rms_eF.tobytes().hex(), here.nfev.tobytes().hex()]
 
 
 def test_batch_equals_single_runs(paper):

@@ -167,7 +167,7 @@ def _tick_due(p: np.ndarray, LS: np.ndarray, l: int, t: float) -> bool:
 
 
 def stage_slots(z, n, ny):
-    """Zeroed stage arrays for runs of z's type: (n, ny) or (n, ny, 4)."""
+    """Zeroed stage arrays for runs of z's type: (n, ny) or (n, ny, WIDTH)."""
     return np.zeros((n, ny))
 
 
