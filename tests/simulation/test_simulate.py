@@ -128,16 +128,14 @@ def test_a_batch_gives_the_same_bits_at_either_lane_width(paper):
     from exoarm import _simd
 
     other = 4 if _simd.WIDTH == 8 else 8
-    code = """if True:
-        import exoarm
-        from exoarm import _simd
-        rows = [{"controller.H1": 10.0 + 37.0 * k, "controller.H2": 480.0 - 41.0 * k}
-                for k in range(11)]
-        b = exoarm.simulate_batch(exoarm.load_model("paper2023"), rows, workers=2)
-        print(_simd.WIDTH, b.lanes, b.rms_eF.tobytes().hex(), b.nfev.tobytes().hex())
-    """
     rows = [{"controller.H1": 10.0 + 37.0 * k, "controller.H2": 480.0 - 41.0 * k}
             for k in range(11)]
+    code = f"""if True:
+        import exoarm
+        from exoarm import _simd
+        b = exoarm.simulate_batch(exoarm.load_model("paper2023"), {rows!r}, workers=2)
+        print(_simd.WIDTH, b.lanes, b.rms_eF.tobytes().hex(), b.nfev.tobytes().hex())
+    """
     here = exoarm.simulate_batch(paper, rows, workers=2)
     assert np.all(here.status == 0) and here.lanes
     env = {**os.environ, "EXOARM_SIMD_WIDTH": str(other)}
