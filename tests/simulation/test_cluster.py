@@ -45,7 +45,9 @@ def test_a_grid_on_the_cluster_is_the_local_one(paper, client):
 
 
 def test_a_worker_killed_mid_study_leaves_the_same_results(paper, client):
-    model = paper.with_overrides({"scenario.T": 1.0})
+    # long enough that its tasks are seen running: with 8 lanes the batch at T = 1 s took
+    # 48 ms, and it could end between two looks at the scheduler
+    model = paper.with_overrides({"scenario.T": 10.0})
     rows = [{"controller.H1": float(h)} for h in np.linspace(1.0, 500.0, 256)]
     here = exoarm.simulate_batch(model, rows)
     result = {}
@@ -58,7 +60,7 @@ def test_a_worker_killed_mid_study_leaves_the_same_results(paper, client):
     deadline = time.monotonic() + 60
     while not client.processing() or not any(client.processing().values()):
         assert time.monotonic() < deadline
-        time.sleep(0.05)
+        time.sleep(0.01)
     victim = next(addr for addr, tasks in client.processing().items() if tasks)
     try:
         client.run(lambda: __import__("os")._exit(1), workers=[victim])  # dies mid-task
