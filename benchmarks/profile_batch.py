@@ -1,7 +1,8 @@
 """Where a lane batch's time goes, by function, from Linux ``perf``'s samples.
 
 Numba's compiled kernels have no symbols that ``perf`` can see. This script keeps the
-object code of every kernel library it loads (from the kernel cache or compiled), reads
+object code of every kernel library it loads from the kernel cache (a child process
+compiles them first where they are not cached yet), reads
 the functions' names and sizes from it with ``nm``, and writes them with their
 addresses in this process to ``/tmp/perf-<pid>.map``, the map that ``perf report``
 reads for JIT code. Then it runs batches of 400 random gain pairs of the paper's case
@@ -14,7 +15,7 @@ counters) and prints each part's share of the samples:
   the per-lane step control, the dense output of the output samples, the metrics' sums);
 - the output samples' outputs (``physics.loop.samples``: the cuff forces of a group);
 - libm's ``pow`` (the step-size rule) and ``nextafter`` (``np.spacing``, the minimum step);
-- everything else (Python, NumPy, the kernel, other threads).
+- everything else (Python, NumPy, the OS kernel, other threads).
 
 With ``--lines`` the kernels are compiled with ``NUMBA_DEBUGINFO=1`` (in a kernel cache
 of their own, under the system's temporary folder: the first such run compiles, a few
@@ -31,8 +32,10 @@ from __future__ import annotations
 
 import argparse
 import collections
+import math
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -51,13 +54,14 @@ _set = CPUCodeLibrary._set_compiled_object
 
 
 def _keep(self, value):  # the object code is consumed when loaded: keep a reference
+    _set(self, value)
     self._kept_object = value
     _KEPT.append(self)
-    _set(self, value)
 
 
 CPUCodeLibrary._set_compiled_object = _keep
 
+import numba  # noqa: E402
 import numpy as np  # noqa: E402
 
 import exoarm  # noqa: E402
@@ -85,7 +89,7 @@ def _write_map(folder: str) -> dict[str, tuple[int, int, str]]:
                 continue
             try:
                 address = lib.get_pointer_to_function(parts[3])
-            except Exception:  # noqa: BLE001 (a symbol the engine does not export)
+            except Exception:  # a symbol the engine does not export
                 continue
             if address:
                 where[parts[3]] = (address, int(parts[0], 16), path)
@@ -98,16 +102,17 @@ def _write_map(folder: str) -> dict[str, tuple[int, int, str]]:
 
 def _lines(samples: list[tuple[int, str]], where: dict[str, tuple[int, int, str]],
            key: str, top: int = 15) -> None:
-    """Print the source lines of the samples in the function whose name has ``key``."""
-    name = next((n for n in where if key in n), None)
-    if name is None:
+    """Print the source lines of the samples in the function (of those whose name has
+    ``key``, the one with the most samples)."""
+    counts = collections.Counter(n for n in where for _, sym in samples
+                                 if key in n and n.startswith(sym))
+    if not counts:
+        print(f"  no samples in a function named like {key}")
         return
+    name = counts.most_common(1)[0][0]
     address, offset, path = where[name]
     hits = collections.Counter(ip - address + offset for ip, sym in samples
                                if name.startswith(sym))  # perf may cut long names
-    total = sum(hits.values())
-    if not total:
-        return
     out = subprocess.run(["addr2line", "-a", "-i", "-e", path, "-j", ".ltext"],
                          input="\n".join(hex(a) for a in hits), capture_output=True,
                          text=True).stdout.splitlines()
@@ -120,6 +125,10 @@ def _lines(samples: list[tuple[int, str]], where: dict[str, tuple[int, int, str]
         if current is not None:  # the innermost location only
             lines[line.split(" (")[0].split("/src/")[-1]] += hits[current]
             current = None
+    total = sum(hits.values())
+    if lines.get("??:0", 0) == total:
+        print("  no line information: the kernels' code is not in section .ltext here")
+        return
     print(f"  {key}'s samples by source line (innermost inlined function first):")
     for loc, count in lines.most_common(top):
         text = ""
@@ -130,15 +139,21 @@ def _lines(samples: list[tuple[int, str]], where: dict[str, tuple[int, int, str]
         print(f"    {100 * count / total:5.1f} %  {loc:40s} {text}")
 
 
+def _fail(text: str) -> None:
+    print(f"profile_batch: {text}", file=sys.stderr)
+    raise SystemExit(2)
+
+
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--seconds", type=float, default=30.0)
     parser.add_argument("--lines", action="store_true")
     args = parser.parse_args()
+    if not (math.isfinite(args.seconds) and args.seconds > 0):
+        _fail(f"--seconds must be a positive number, not {args.seconds:g}")
     tools = ("perf", "nm") + (("addr2line",) if args.lines else ())
     if not all(shutil.which(t) for t in tools):
-        print(f"profile_batch: needs {', '.join(tools)} on PATH", file=sys.stderr)
-        raise SystemExit(2)
+        _fail(f"needs {', '.join(tools)} on PATH")
     model = exoarm.load_model("paper2023").with_overrides(
         {"solver.rtol": 1e-8, "solver.atol": 1e-8})
     rng = np.random.default_rng(0)
@@ -149,56 +164,64 @@ def main() -> None:
     warm = ("import exoarm; exoarm.simulate_batch(exoarm.load_model('paper2023')"
             ".with_overrides({'solver.rtol': 1e-8, 'solver.atol': 1e-8}), "
             "[{'controller.H1': 100.0}] * 20, metrics='forces')")
-    subprocess.run([sys.executable, "-W", "ignore", "-c", warm], check=True)
+    if subprocess.run([sys.executable, "-W", "ignore", "-c", warm]).returncode != 0:
+        _fail("the child process that compiles the kernel failed (its error is above)")
     exoarm.simulate_batch(model, rows[:20], metrics="forces")  # loaded from the cache
     data = tempfile.mkdtemp(prefix="exoarm-perf-")
-    where = _write_map(data)
-    record = subprocess.Popen(["perf", "record", "-q", "-F", "999", "-e", "cpu-clock",
-                               "-p", str(os.getpid()), "-o", f"{data}/perf.data"],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    time.sleep(1.0)
-    print(f"profile_batch: {len(where)} kernel functions mapped; batches of 400 for "
-          f"{args.seconds:g} s under perf", file=sys.stderr)
-    start, batches = time.perf_counter(), 0
-    while time.perf_counter() - start < args.seconds:
-        exoarm.simulate_batch(model, rows, metrics="forces")
-        batches += 1
-    record.send_signal(2)
-    record.wait()
-    report = subprocess.run(["perf", "report", "-i", f"{data}/perf.data", "--stdio",
-                             "--sort", "sym", "--percent-limit", "0"],
-                            capture_output=True, text=True).stdout
-    samples = []
-    if args.lines:
-        script = subprocess.run(["perf", "script", "-i", f"{data}/perf.data", "-F",
-                                 "ip,sym"], capture_output=True, text=True).stdout
-        for line in script.splitlines():
+    perf_map = Path(f"/tmp/perf-{os.getpid()}.map")
+    record = None
+    try:
+        where = _write_map(data)
+        if not any(k in n for n in where for _, keys in PARTS[:3] for k in keys):
+            _fail("no kernel was loaded from the kernel cache (is its folder writable?)")
+        record = subprocess.Popen(["perf", "record", "-q", "-F", "999", "-e", "cpu-clock",
+                                   "-p", str(os.getpid()), "-o", f"{data}/perf.data"],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                  text=True)
+        time.sleep(1.0)
+        if record.poll() is not None:
+            error = (record.stderr.read().strip().splitlines() or ["no message"])[0]
+            _fail(f"perf record stopped: {error}")
+        print(f"profile_batch: {len(where)} kernel functions mapped; batches of 400 for "
+              f"{args.seconds:g} s under perf", file=sys.stderr)
+        start, batches = time.perf_counter(), 0
+        while time.perf_counter() - start < args.seconds:
+            exoarm.simulate_batch(model, rows, metrics="forces")
+            batches += 1
+        record.send_signal(signal.SIGINT)
+        record.wait()
+        record = None
+        report = subprocess.run(["perf", "report", "-i", f"{data}/perf.data", "--stdio",
+                                 "--sort", "sym", "--percent-limit", "0"],
+                                capture_output=True, text=True).stdout
+        shares = [0.0] * (len(PARTS) + 1)
+        for line in report.splitlines():
             fields = line.split()
-            if len(fields) >= 2:
-                samples.append((int(fields[0], 16), fields[1]))
-    shares = [0.0] * (len(PARTS) + 1)
-    for line in report.splitlines():
-        fields = line.split()
-        if len(fields) < 3 or not fields[0].endswith("%"):
-            continue
-        share, name = float(fields[0].rstrip("%")), fields[-1]
-        hit = next((i for i, (_, keys) in enumerate(PARTS)
-                    if any(k in name for k in keys)), len(PARTS))
-        shares[hit] += share
-    if sum(shares) == 0.0:
+            if len(fields) < 3 or not fields[0].endswith("%"):
+                continue
+            share, name = float(fields[0].rstrip("%")), fields[-1]
+            hit = next((i for i, (_, keys) in enumerate(PARTS)
+                        if any(k in name for k in keys)), len(PARTS))
+            shares[hit] += share
+        if sum(shares) == 0.0:
+            _fail("perf recorded no samples (see kernel.perf_event_paranoid)")
+        print(f"{WIDTH} runs to a vector, {numba.get_num_threads()} threads, {batches} "
+              f"batches of 400 at 1e-8; share of perf's samples:")
+        for (label, _), share in zip((*PARTS, ("everything else", ())), shares,
+                                     strict=True):
+            print(f"  {label:34s} {share:5.1f} %")
+        if args.lines:
+            script = subprocess.run(["perf", "script", "-i", f"{data}/perf.data", "-F",
+                                     "ip,sym"], capture_output=True, text=True).stdout
+            samples = [(int(f[0], 16), f[1]) for f in map(str.split, script.splitlines())
+                       if len(f) >= 2]
+            _lines(samples, where, "driver5_loop")
+    finally:
+        if record is not None:
+            record.kill()
+            record.wait()
         shutil.rmtree(data, ignore_errors=True)
-        Path(f"/tmp/perf-{os.getpid()}.map").unlink(missing_ok=True)
-        print("profile_batch: perf recorded no samples (see kernel.perf_event_paranoid)",
-              file=sys.stderr)
-        raise SystemExit(2)
-    print(f"{WIDTH} runs to a vector, {os.cpu_count()} threads, "
-          f"{batches} batches of 400 at 1e-8; share of perf's samples:")
-    for (label, _), share in zip((*PARTS, ("everything else", ())), shares, strict=True):
-        print(f"  {label:34s} {share:5.1f} %")
-    if args.lines:
-        _lines(samples, where, "driver5_loop")
-    shutil.rmtree(data, ignore_errors=True)
-    Path(f"/tmp/perf-{os.getpid()}.map").unlink(missing_ok=True)
+        perf_map.unlink(missing_ok=True)
 
 
 if __name__ == "__main__":
