@@ -74,9 +74,10 @@ PARTS = (("right-hand side (loop.evaluate)", ("physics4loop8evaluate",)),
          ("libm nextafter (np.spacing)", ("nextafter",)))
 
 
-def _write_map(folder: str) -> dict[str, tuple[int, int, str]]:
-    """The perf map of every kept library's functions, their object files written into
-    ``folder``; returns name -> (address here, offset in its object's text, object)."""
+def _write_map(folder: str, perf_map: Path) -> dict[str, tuple[int, int, str]]:
+    """The perf map (``perf_map``) of every kept library's functions, their object files
+    written into ``folder``; returns name -> (address here, offset in its object's text,
+    object)."""
     rows, where = [], {}
     for n, lib in enumerate(_KEPT):
         path = f"{folder}/kernel{n}.o"
@@ -94,9 +95,8 @@ def _write_map(folder: str) -> dict[str, tuple[int, int, str]]:
             if address:
                 where[parts[3]] = (address, int(parts[0], 16), path)
                 rows.append((address, int(parts[1], 16), parts[3]))
-    with open(f"/tmp/perf-{os.getpid()}.map", "w") as fh:
-        for address, size, name in sorted(rows):
-            fh.write(f"{address:x} {size:x} {name}\n")
+    perf_map.write_text("".join(f"{address:x} {size:x} {name}\n"
+                                for address, size, name in sorted(rows)))
     return where
 
 
@@ -104,15 +104,13 @@ def _lines(samples: list[tuple[int, str]], where: dict[str, tuple[int, int, str]
            key: str, top: int = 15) -> None:
     """Print the source lines of the samples in the function (of those whose name has
     ``key``, the one with the most samples)."""
-    counts = collections.Counter(n for n in where for _, sym in samples
-                                 if key in n and n.startswith(sym))
+    counts = collections.Counter(sym for _, sym in samples if key in sym and sym in where)
     if not counts:
         print(f"  no samples in a function named like {key}")
         return
     name = counts.most_common(1)[0][0]
     address, offset, path = where[name]
-    hits = collections.Counter(ip - address + offset for ip, sym in samples
-                               if name.startswith(sym))  # perf may cut long names
+    hits = collections.Counter(ip - address + offset for ip, sym in samples if sym == name)
     out = subprocess.run(["addr2line", "-a", "-i", "-e", path, "-j", ".ltext"],
                          input="\n".join(hex(a) for a in hits), capture_output=True,
                          text=True).stdout.splitlines()
@@ -171,7 +169,7 @@ def main() -> None:
     perf_map = Path(f"/tmp/perf-{os.getpid()}.map")
     record = None
     try:
-        where = _write_map(data)
+        where = _write_map(data, perf_map)
         if not any(k in n for n in where for _, keys in PARTS[:3] for k in keys):
             _fail("no kernel was loaded from the kernel cache (is its folder writable?)")
         record = subprocess.Popen(["perf", "record", "-q", "-F", "999", "-e", "cpu-clock",
