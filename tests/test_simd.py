@@ -72,11 +72,14 @@ def _cpu_has_avx512f() -> bool:
     return bool(ll.get_host_cpu_features().get("avx512f"))
 
 
+# what decides the lane width besides the CPU
+_WIDTH_VARIABLES = frozenset({"EXOARM_SIMD_WIDTH", "NUMBA_CPU_FEATURES", "NUMBA_CPU_NAME",
+                              "NUMBA_ENABLE_AVX"})
+
+
 def _width_in_a_process(value: str | None,
                         extra: dict[str, str] | None = None) -> subprocess.CompletedProcess:
-    env = {k: v for k, v in os.environ.items()
-           if k not in ("EXOARM_SIMD_WIDTH", "NUMBA_CPU_FEATURES", "NUMBA_CPU_NAME",
-                        "NUMBA_ENABLE_AVX")}
+    env = {k: v for k, v in os.environ.items() if k not in _WIDTH_VARIABLES}
     if value is not None:
         env["EXOARM_SIMD_WIDTH"] = value
     env.update(extra or {})
@@ -89,8 +92,7 @@ def test_width_follows_the_cpu_and_the_variable():
     assert _width_in_a_process(None).stdout.strip() == ("8" if _cpu_has_avx512f() else "4")
     assert _width_in_a_process("4").stdout.strip() == "4"
     assert _width_in_a_process(" 8 ").stdout.strip() == "8"
-    if not {"EXOARM_SIMD_WIDTH", "NUMBA_CPU_FEATURES", "NUMBA_CPU_NAME",
-            "NUMBA_ENABLE_AVX"} & set(os.environ):
+    if not _WIDTH_VARIABLES & set(os.environ):
         assert W == (8 if _cpu_has_avx512f() else 4)
 
 
