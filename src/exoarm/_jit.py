@@ -27,15 +27,19 @@ from exoarm._linkonly import customize as customize_linking
 _HERE = Path(__file__).parent
 # The files that define compiled kernels or the constants and tableaus they read; the
 # model layer (validation, error messages) is not among them, so editing it recompiles
-# nothing.
+# nothing. Nor are the simulation layer's Python-only modules, which call kernels and
+# arrange their arguments (a change of an argument's type is a new signature, compiled
+# as such) but define none.
 _KERNEL_GLOBS = ("_jit.py", "_linkonly.py", "_llvm.py", "_simd.py", "layout.py", "vec.py",
                  "physics/*.py", "components/**/*.py", "simulation/*.py", "simulation/methods/*.py")
+_NOT_KERNELS = frozenset({"simulation/simulate.py", "simulation/result.py",
+                          "simulation/cluster.py"})
 
 
 def kernel_files() -> list[str]:
     """The package files the kernel cache is keyed by, relative to the package."""
     found = {p.relative_to(_HERE).as_posix() for g in _KERNEL_GLOBS for p in _HERE.glob(g)}
-    return sorted(found)
+    return sorted(found - _NOT_KERNELS)
 
 
 def _lane_width() -> int:
