@@ -23,7 +23,7 @@ from exoarm.model.params import Model
 from exoarm.physics.signals import CuffSignals, IntentSignals, JointSignals, SensorSignals
 from exoarm.simulation import methods as _methods  # noqa: F401 (registers the methods)
 from exoarm.simulation.result import BatchResult, SimulationResult, SolverStats
-from exoarm.simulation.simulate import simulate, simulate_batch, simulate_many
+from exoarm.simulation.simulate import simulate, simulate_batch, simulate_batches, simulate_many
 
 try:  # the one version is pyproject.toml's, as installed
     __version__ = _metadata.version("exoarm")
@@ -52,6 +52,7 @@ __all__ = [
     "shipped_models",
     "simulate",
     "simulate_batch",
+    "simulate_batches",
     "simulate_many",
     "vec",
     "wearer",

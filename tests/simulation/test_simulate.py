@@ -301,3 +301,39 @@ def test_progress_changes_no_number_and_a_short_run_says_nothing(paper):
     shown = exoarm.simulate(model, progress=Progress(out, enabled=True))
     np.testing.assert_array_equal(shown.states, exoarm.simulate(model).states)
     assert out.getvalue() == ""  # done within QUIET_FOR
+
+
+def test_batches_run_together_give_each_batch_alone(paper, monkeypatch):
+    # two readings that differ only in a cuff's axis share one group of lanes; another
+    # law is a group of its own, and the two groups run side by side, a thread each:
+    # every number is that of each batch given to simulate_batch alone
+    from exoarm.simulation import simulate as S
+
+    base = paper.with_overrides({"scenario.T": 0.3})
+    inplane = base.with_overrides({"cuffs.3.axis": "y"})
+    pd = base.with_overrides({"controller.type": "pd-gravity"})
+    gains = [{"controller.H1": 20.0 + 90.0 * k, "controller.H2": 450.0 - 80.0 * k}
+             for k in range(3)]
+    batches = [(base, gains), (inplane, gains),
+               (pd, [{"controller.Kp": 5.0 + 10.0 * k} for k in range(6)])]
+    groups = []
+    real = S._side_by_side
+    monkeypatch.setattr(S, "_side_by_side",
+                        lambda jobs, threads: groups.append(len(jobs)) or real(jobs, threads))
+    seen = []
+    together = exoarm.simulate_batches(batches, workers=2, progress=seen.append)
+    assert groups == [2]  # 6 rows of the hybrid law (two readings) and 6 of pd-gravity
+    assert seen[-1] == 12
+    monkeypatch.undo()
+    for (model, rows), got in zip(batches, together, strict=True):
+        alone = exoarm.simulate_batch(model, rows, workers=2)
+        assert np.all(got.status == 0) and got.overrides == rows
+        np.testing.assert_array_equal(got.rms_eF, alone.rms_eF)
+        np.testing.assert_array_equal(got.rms_theta_error, alone.rms_theta_error)
+        np.testing.assert_array_equal(got.nfev, alone.nfev)
+        assert got.messages == alone.messages
+    # the cuff's axis matters: the same gains give other forces under the other reading
+    assert not np.array_equal(together[0].rms_eF, together[1].rms_eF)
+    assert exoarm.simulate_batches([]) == []
+    with pytest.raises(ValueError, match="a batch has no runs"):
+        exoarm.simulate_batches([(base, [])])

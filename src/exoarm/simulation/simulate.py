@@ -1,4 +1,5 @@
-"""The simulation entry points: :func:`simulate` (one run) and :func:`simulate_batch`."""
+"""The simulation entry points: :func:`simulate` (one run), :func:`simulate_batch` and
+:func:`simulate_batches`."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import itertools
 import threading
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numba
@@ -348,49 +350,143 @@ def simulate_batch(model: Model,
     rows = _as_rows(overrides)
     if not rows:
         raise ValueError("simulate_batch: no runs given")
-    flag = _metrics_flag(metrics)
+    _metrics_flag(metrics)
     if client is not None:
         from exoarm.simulation.cluster import run_batch
 
         return run_batch(client, model, rows, metrics, progress)
-    P = pack_batch(model, rows)
-    P[:, L.ALL_METRICS] = flag
-    shapes = {(int(r[L.N_JOINTS]), int(r[L.N_CUFFS])) for r in P}
-    if len(shapes) != 1:
-        raise ValueError("simulate_batch: every run must have the same joints and cuffs")
-    n, nc = shapes.pop()
-    B = len(rows)
+    return _run_batches([(model, rows)], workers, lanes, metrics, progress)[0]
+
+
+def simulate_batches(batches: Sequence[tuple[Model, Sequence[Mapping[str, Any]]]], *,
+                     workers: int | None = None, lanes: bool = True, metrics: str = "all",
+                     progress: Callable[[int], None] | None = None) -> list[BatchResult]:
+    """Several batches, each a base model and its override rows, run as one.
+
+    Rows of any of the batches that need the same compiled loop and structure share its
+    SIMD lanes: two models that differ only in parameters (a cuff's axis, say) fill the
+    same vectors. Where the call has several such groups and none needs more than a
+    thread's share of the rows, the groups run side by side, one thread each, largest
+    first; otherwise one after another on every thread, as in :func:`simulate_batch`.
+    Either way each run's numbers are bit for bit those of :func:`simulate`, and so
+    those of each batch given to :func:`simulate_batch` alone.
+
+    Parameters
+    ----------
+    batches : sequence of (Model, rows)
+        Each a base model and its rows, as :func:`simulate_batch` takes them.
+    workers, lanes, metrics
+        As in :func:`simulate_batch`, for the whole call.
+    progress : callable, optional
+        Called with the number of runs of all batches finished so far, about 4 times a
+        second while they run and once at the end.
+
+    Returns
+    -------
+    list of BatchResult
+        One per batch, in order; each one's ``wall_time`` is the whole call's.
+    """
+    todo = []
+    for model, overrides in batches:
+        rows = _as_rows(overrides)
+        if not rows:
+            raise ValueError("simulate_batches: a batch has no runs")
+        todo.append((model, rows))
+    require_rows(sum(len(rows) for _, rows in todo), "simulate_batches")
+    return _run_batches(todo, workers, lanes, metrics, progress) if todo else []
+
+
+def _run_batches(batches: list[tuple[Model, list[dict[str, Any]]]], workers: int | None,
+                 lanes: bool, metrics: str, progress: Callable[[int], None] | None
+                 ) -> list[BatchResult]:
+    """:func:`simulate_batches` of rows already checked, here."""
+    flag = _metrics_flag(metrics)
+    packed = []
+    for model, rows in batches:
+        Pb = pack_batch(model, rows)
+        Pb[:, L.ALL_METRICS] = flag
+        if len({(int(r[L.N_JOINTS]), int(r[L.N_CUFFS])) for r in Pb}) != 1:
+            raise ValueError("simulate_batch: every run must have the same joints and cuffs")
+        packed.append(Pb)
+    starts = np.cumsum([0] + [len(Pb) for Pb in packed])
+    P = np.concatenate(packed)
+    B = len(P)
     acc = np.zeros((B, L.ACC_SIZE))
     cnt = np.zeros((B, L.CNT_SIZE), dtype=np.int64)
     info = np.zeros((B, 2))
     status = np.full(B, -1, dtype=np.int64)
     threads = max(1, min(workers or cores(), numba.config.NUMBA_NUM_THREADS))
-    groups = _groups(model, rows, P)
-    Q = inertia_angles(n)
-    wall = 0.0
-    in_lanes = True
-    finished = 0
+    keyed: dict[tuple, tuple[Model, int, list[list[int]]]] = {}
+    for (model, rows), Pb, first in zip(batches, packed, starts, strict=False):
+        for key, (m, b, idx) in _groups(model, rows, Pb).items():
+            if key not in keyed:
+                keyed[key] = (m, int(first) + b, [])
+            keyed[key][2].append([int(first) + i for i in idx])
+    # a group's rows from several batches are taken in turn, one of each, so that each
+    # batch's own order (longest first, as an objective sorts its points) holds
+    groups = [(loop_choice(m, P[b]), np.array([i for turn in itertools.zip_longest(*parts)
+                                              for i in turn if i is not None]))
+              for m, b, parts in keyed.values()]
+    side_by_side = len(groups) > 1 and max(len(idx) for _, idx in groups) * threads <= B
+    per_group = 1 if side_by_side else threads
+    jobs = []
     for sys, idx in groups:
         Pg = np.ascontiguousarray(P[idx])
         out = (np.zeros((len(idx), L.ACC_SIZE)), np.zeros((len(idx), L.CNT_SIZE), np.int64),
                np.zeros((len(idx), 2)), np.full(len(idx), -1, dtype=np.int64))
-        rest = driver.row_args(Pg, *out, Q)
-        # a small batch (an optimizer's single trial point too) goes one run per thread,
+        rest = driver.row_args(Pg, *out, inertia_angles(int(Pg[0, L.N_JOINTS])))
+        # a small group (an optimizer's single trial point too) goes one run per thread,
         # unless the lane kernel is at hand and that would compile one
         shared = sum(other == sys for other, _ in groups) > 1
         args = prepare_any(driver.run_rows, _modes(sys, rest, lanes and (
-            len(idx) > threads
-            or (len(idx) <= 4 and threads <= 4 and _lanes_at_hand(sys, rest, shared))),
+            len(idx) > per_group
+            or (len(idx) <= 4 and per_group <= 4 and _lanes_at_hand(sys, rest, shared))),
             shared))
-        in_lanes = in_lanes and args[1] is VECTOR
-        t0 = time.perf_counter()
-        with _watch(progress, finished, out[3]):
-            driver.batch(args, threads)
-        wall += time.perf_counter() - t0
+        jobs.append((idx, args, out))
+    t0 = time.perf_counter()
+    with _watch(progress, [out[3] for _, _, out in jobs]):
+        if side_by_side:
+            _side_by_side([args for _, args, _ in jobs], threads)
+        else:
+            for _, args, _ in jobs:
+                driver.batch(args, threads)
+    wall = time.perf_counter() - t0
+    for idx, _, out in jobs:
         acc[idx], cnt[idx], info[idx], status[idx] = out
-        finished += len(idx)
-        if progress is not None:
-            progress(finished)
+    if progress is not None:
+        progress(B)
+    owner = np.zeros(B, dtype=bool)
+    results = []
+    for (model, rows), lo, hi in zip(batches, starts[:-1], starts[1:], strict=True):
+        owner[:] = False
+        owner[lo:hi] = True
+        in_lanes = all(args[1] is VECTOR for idx, args, _ in jobs if owner[idx].any())
+        results.append(_batch_result(model, rows, P[lo:hi], acc[lo:hi], cnt[lo:hi],
+                                     info[lo:hi], status[lo:hi], wall, in_lanes))
+    return results
+
+
+def _side_by_side(jobs: list[tuple], threads: int) -> None:
+    """Run each group's :func:`driver.run_rows` arguments on one thread of a pool of
+    ``threads``, the largest groups first."""
+    order = sorted(range(len(jobs)), key=lambda k: -jobs[k][3].shape[0])
+    with ThreadPoolExecutor(max_workers=min(threads, len(jobs))) as pool:
+        futures = [pool.submit(driver.batch, jobs[k], 1) for k in order]
+        try:
+            for f in futures:
+                f.result()
+        except BaseException:  # Ctrl-C: each group ends with the rows its lanes hold
+            for args in jobs:
+                args[driver._COUNTER][0] = args[3].shape[0]
+            raise
+
+
+def _batch_result(model: Model, rows: list[dict[str, Any]], P: np.ndarray, acc: np.ndarray,
+                  cnt: np.ndarray, info: np.ndarray, status: np.ndarray, wall: float,
+                  in_lanes: bool) -> BatchResult:
+    """One batch's result from its packed rows, metric sums, counters and outcomes."""
+    B = len(rows)
+    n, nc = int(P[0, L.N_JOINTS]), int(P[0, L.N_CUFFS])
     models = [model if not _changes_choice(row) else model.with_overrides(row) for row in rows]
     mets = [_metrics(acc[b], P[b], n, nc) if status[b] == L.OK else failed_metrics(n, nc)
             for b in range(B)]
@@ -401,23 +497,23 @@ def simulate_batch(model: Model,
         rms_theta_error=np.array([m.rms_theta_error for m in mets]),
         final_error=np.array([m.final_error for m in mets]),
         peak_error=np.array([m.peak_error for m in mets]),
-        status=status, messages=[_message(models[b], int(status[b]), info[b], P[b])
-                                 for b in range(B)],
+        status=status.copy(), messages=[_message(models[b], int(status[b]), info[b], P[b])
+                                        for b in range(B)],
         nfev=cnt[:, L.CNT_NFEV].copy(), wall_time=wall, metrics=mets, lanes=in_lanes)
 
 
 @contextlib.contextmanager
-def _watch(progress: Callable[[int], None] | None, before: int,
-           status: np.ndarray) -> Iterator[None]:
-    """While the block runs (a kernel that releases the GIL), report ``before`` plus the
-    rows of ``status`` that have ended (status set), every 0.25 s from a thread."""
+def _watch(progress: Callable[[int], None] | None,
+           statuses: list[np.ndarray]) -> Iterator[None]:
+    """While the block runs (kernels that release the GIL), report the rows of
+    ``statuses`` that have ended (status set), every 0.25 s from a thread."""
     if progress is None:
         yield
         return
 
     def poll(stop: threading.Event) -> None:
         while not stop.wait(0.25):
-            progress(before + int(np.count_nonzero(status >= 0)))
+            progress(sum(int(np.count_nonzero(s >= 0)) for s in statuses))
 
     with alongside(poll):
         yield
@@ -483,17 +579,17 @@ def _changes_choice(row: Mapping[str, Any]) -> bool:
 
 
 def _groups(model: Model, rows: list[dict[str, Any]],
-            P: np.ndarray) -> list[tuple[Choice, np.ndarray]]:
-    """Row indices by the compiled loop they need (components and structure)."""
-    keys: dict[tuple, list[int]] = {}
-    models: dict[tuple, tuple[Model, int]] = {}
+            P: np.ndarray) -> dict[tuple, tuple[Model, int, list[int]]]:
+    """Row indices by the compiled loop they need (components and structure): per key,
+    a model of the group, the index of a row of it, and the rows."""
+    keys: dict[tuple, tuple[Model, int, list[int]]] = {}
     structure = P[:, L.STRUCTURE]
     for b, row in enumerate(rows):
         m = model.with_overrides(row) if _changes_choice(row) else model
         key = (loop_choice_names(m), structure[b].tobytes())
-        keys.setdefault(key, []).append(b)
-        models.setdefault(key, (m, b))
-    return [(loop_choice(models[k][0], P[models[k][1]]), np.array(v)) for k, v in keys.items()]
+        keys.setdefault(key, (m, b, []))[2].append(b)
+    return keys
 
 
-__all__ = ["Metrics", "require_outputs", "simulate", "simulate_batch", "simulate_many"]
+__all__ = ["Metrics", "require_outputs", "simulate", "simulate_batch", "simulate_batches",
+           "simulate_many"]
