@@ -13,13 +13,13 @@ from exoarm.simulation import simulate as sim
 def test_repeated_gains_are_answered_without_simulating_again(paper, monkeypatch):
     model = paper.with_overrides({"scenario.T": 0.5})
     rows: list[int] = []
-    real = sim.simulate_batch
+    real = sim.simulate_batches
 
-    def counting(m, overrides, **kw):
-        rows.append(len(overrides))
-        return real(m, overrides, **kw)
+    def counting(batches, **kw):
+        rows.append(sum(len(overrides) for _, overrides in batches))
+        return real(batches, **kw)
 
-    monkeypatch.setattr(sim, "simulate_batch", counting)
+    monkeypatch.setattr(sim, "simulate_batches", counting)
     f = study.objective_batch(model, workers=1)
     first = f(np.array([[1.0, 500.0], [250.0, 30.0], [1.0, 500.0]]))
     again = f(np.array([[250.0, 30.0], [1.0, 500.0], [7.0, 8.0]]))
@@ -35,13 +35,14 @@ def test_new_points_are_simulated_longest_first_as_their_neighbours_predict(pape
                                                                           monkeypatch):
     model = paper.with_overrides({"scenario.T": 0.5})
     order: list[list[float]] = []
-    real = sim.simulate_batch
+    real = sim.simulate_batches
 
-    def recording(m, overrides, **kw):
+    def recording(batches, **kw):
+        (_, overrides), = batches
         order.append([row["controller.H1"] for row in overrides])
-        return real(m, overrides, **kw)
+        return real(batches, **kw)
 
-    monkeypatch.setattr(sim, "simulate_batch", recording)
+    monkeypatch.setattr(sim, "simulate_batches", recording)
     f = study.objective_batch(model, workers=1)
     pts = np.array([[5.0, 300.0], [480.0, 300.0]])
     first = exoarm.simulate_batch(model, [{"controller.H1": h1, "controller.H2": h2}

@@ -22,7 +22,7 @@ from __future__ import annotations
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -197,8 +197,7 @@ def parse_variables(text: str, model: Model | None = None) -> tuple[Variable, ..
 
 
 def batch_objective(model: Model, variables: Sequence[Variable], objective: Objective,
-                    workers: int | None = None, *, client: Any = None
-                    ) -> Callable[..., np.ndarray]:
+                    workers: int | None = None, *, client: Any = None) -> BatchObjective:
     """(k, d) points of the variables -> the objective of each (+inf for a failed run),
     through :func:`exoarm.simulate_batch` (all cores, or ``client``'s Dask cluster); a
     call's ``progress=`` receives the runs it has finished so far.
@@ -212,39 +211,104 @@ def batch_objective(model: Model, variables: Sequence[Variable], objective: Obje
     that the batch's last lanes and threads do not wait on one long run. In the paper's
     case a run's evaluations follow H1 closely (correlation 0.99 over 500 random gain
     pairs at 1e-8). The values do not depend on the order.
+
+    Several such objectives answer their points in one batch with
+    :func:`evaluate_together`.
     """
-    from exoarm.simulation.simulate import simulate_batch
+    return BatchObjective(model, tuple(variables), objective, workers, client)
 
-    seen: dict[tuple[float, ...], float] = {}
-    low = np.array([v.low for v in variables])
-    span = np.array([v.high - v.low for v in variables])
-    done: list[np.ndarray] = []   # simulated points, scaled to the unit box
-    work: list[np.ndarray] = []   # their evaluations of the right-hand side
 
-    def longest_first(x: np.ndarray) -> np.ndarray:
+class _Plan(NamedTuple):
+    keys: list[tuple[float, ...]]   # every point asked for
+    new: list[tuple[float, ...]]    # those not met before, longest first
+    scaled: np.ndarray              # the new ones in the unit box
+    rows: list[dict[str, float]]    # their override rows
+
+
+class BatchObjective:
+    """The batch objective of :func:`batch_objective`: call it with (k, d) points."""
+
+    def __init__(self, model: Model, variables: tuple[Variable, ...], objective: Objective,
+                 workers: int | None, client: Any) -> None:
+        self.model, self.variables, self.objective = model, variables, objective
+        self.workers, self.client = workers, client
+        self._seen: dict[tuple[float, ...], float] = {}
+        self._low = np.array([v.low for v in variables])
+        self._span = np.array([v.high - v.low for v in variables])
+        self._done: list[np.ndarray] = []   # simulated points, scaled to the unit box
+        self._work: list[np.ndarray] = []   # their evaluations of the right-hand side
+
+    def __call__(self, pts: np.ndarray,
+                 progress: Callable[[int], None] | None = None) -> np.ndarray:
+        return evaluate_together([(self, pts)], progress=progress)[0]
+
+    def _plan(self, pts: np.ndarray) -> _Plan:
+        """The keys of the points, the new ones longest first, scaled, and their rows."""
+        keys = [tuple(float(v) for v in x) for x in np.atleast_2d(np.asarray(pts, float))]
+        new = list(dict.fromkeys(k for k in keys if k not in self._seen))
+        if not new:
+            return _Plan(keys, [], np.empty((0, len(self.variables))), [])
+        scaled = (np.array(new) - self._low) / self._span
+        order = self._longest_first(scaled)
+        new, scaled = [new[i] for i in order], scaled[order]
+        rows = [{v.path: x for v, x in zip(self.variables, k, strict=True)} for k in new]
+        return _Plan(keys, new, scaled, rows)
+
+    def _longest_first(self, x: np.ndarray) -> np.ndarray:
         """The order of the new points x (scaled) by the predicted work, longest first."""
-        if not done or len(x) < 2:
+        if not self._done or len(x) < 2:
             return np.arange(len(x))
         from scipy.spatial import cKDTree  # a study's rounds: thousands against 54,000
 
-        nearest = cKDTree(np.concatenate(done)).query(x)[1]
-        return np.argsort(-np.concatenate(work)[nearest], kind="stable")
+        nearest = cKDTree(np.concatenate(self._done)).query(x)[1]
+        return np.argsort(-np.concatenate(self._work)[nearest], kind="stable")
 
-    def evaluate(pts: np.ndarray,
-                 progress: Callable[[int], None] | None = None) -> np.ndarray:
-        keys = [tuple(float(v) for v in x) for x in np.atleast_2d(np.asarray(pts, float))]
-        new = list(dict.fromkeys(k for k in keys if k not in seen))
-        if new:
-            scaled = (np.array(new) - low) / span
-            order = longest_first(scaled)
-            new, scaled = [new[i] for i in order], scaled[order]
-            rows = [{v.path: x for v, x in zip(variables, k, strict=True)} for k in new]
-            b = simulate_batch(model, rows, workers=workers, metrics=objective.metrics,
-                               client=client, progress=progress)
-            for k, m, st in zip(new, b.metrics, b.status, strict=True):
-                seen[k] = objective.of_metrics(m.to_dict(), int(st))
-            done.append(scaled)
-            work.append(np.asarray(b.nfev, dtype=float))
-        return np.array([seen[k] for k in keys])
+    def _absorb(self, plan: _Plan, b: Any) -> None:
+        """Remember the values and work of the new points of ``plan`` (batch result b)."""
+        for k, m, st in zip(plan.new, b.metrics, b.status, strict=True):
+            self._seen[k] = self.objective.of_metrics(m.to_dict(), int(st))
+        self._done.append(plan.scaled)
+        self._work.append(np.asarray(b.nfev, dtype=float))
 
-    return evaluate
+
+def evaluate_together(requests: Sequence[tuple[BatchObjective, np.ndarray]], *,
+                      progress: Callable[[int], None] | None = None) -> list[np.ndarray]:
+    """The values of each objective at its points.
+
+    The new points of all the objectives are simulated in one call of
+    :func:`exoarm.simulate_batches` (one per kind of metrics they need), so their rows
+    share lanes where their loops agree, with the first objective's ``workers``; with a
+    Dask ``client``, one batch per objective. The values are those each objective gives
+    alone. ``progress`` receives the runs finished so far.
+    """
+    plans = [obj._plan(pts) for obj, pts in requests]
+    todo = [(obj, plan) for (obj, _), plan in zip(requests, plans, strict=True) if plan.new]
+    parts = [[(o, p) for o, p in todo if o.client is None and o.objective.metrics == kind]
+             for kind in ("forces", "all")]
+    parts = [part for part in parts if part] + [[(o, p)] for o, p in todo
+                                                if o.client is not None]
+    before = 0
+    for part in parts:
+        def step(k: int, before: int = before) -> None:
+            if progress is not None:
+                progress(before + k)
+        for (o, p), b in zip(part, _simulate(part, step), strict=True):
+            o._absorb(p, b)
+        before += sum(len(p.rows) for _, p in part)
+    return [np.array([obj._seen[k] for k in plan.keys])
+            for (obj, _), plan in zip(requests, plans, strict=True)]
+
+
+def _simulate(part: list[tuple[BatchObjective, _Plan]],
+              progress: Callable[[int], None]) -> list[Any]:
+    """The batch results of the new rows of ``part``: objectives that agree on their
+    metrics and run here (one call), or one objective with a Dask client."""
+    from exoarm.simulation.simulate import simulate_batch, simulate_batches
+
+    first = part[0][0]
+    if first.client is not None:
+        return [simulate_batch(first.model, part[0][1].rows, workers=first.workers,
+                               metrics=first.objective.metrics, client=first.client,
+                               progress=progress)]
+    return simulate_batches([(o.model, p.rows) for o, p in part], workers=first.workers,
+                            metrics=first.objective.metrics, progress=progress)
