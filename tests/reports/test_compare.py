@@ -144,3 +144,31 @@ def test_verdicts_name_the_winner_and_survive_failed_runs():
     assert "failed" in _verdict(cmp({"hybrid": float("inf"), "impedance": 0.2}))
     assert _verdict(cmp({"hybrid": float("inf")})) == "every run failed"
     assert _verdict(cmp({"impedance": 0.2})) == "impedance wins with 0.2000 N"
+
+
+def test_comparisons_tuned_together_are_each_tuned_alone(paper, monkeypatch):
+    # the full study tunes every reading and scenario at once: each comparison must be
+    # the one it gets alone, while the rounds' points go to one call together
+    from exoarm.reports.compare import compare_many
+    from exoarm.simulation import simulate as S
+
+    model = paper.with_overrides({"scenario.T": 0.3})
+    cases = [(model, None), (model.with_overrides({"cuffs.3.axis": "y"}), None),
+             (model, "minimum-jerk")]
+    names = ["hybrid", "pd-gravity"]
+    calls = []
+    real = S.simulate_batches
+    monkeypatch.setattr(S, "simulate_batches",
+                        lambda b, **kw: calls.append(len(b)) or real(b, **kw))
+    together = compare_many(cases, names, tune=True, budget=100, seed=1)
+    assert max(calls) == len(cases) * len(names)  # a round asks for every tuning's points
+    monkeypatch.undo()
+    for (m, sc), (got, runs) in zip(cases, together, strict=True):
+        alone, runs_alone = compare(m, names, scenario=sc, tune=True, budget=100, seed=1)
+        assert got["controllers"] == alone["controllers"] and got["ranking"] == alone["ranking"]
+        assert got["scenario"] == alone["scenario"]
+        assert got["seconds"]["tuned_together"] == 3
+        for c in names:
+            np.testing.assert_array_equal(runs[c].states, runs_alone[c].states)
+    assert (together[0][0]["controllers"]["hybrid"]["gains"]
+            != together[1][0]["controllers"]["hybrid"]["gains"])

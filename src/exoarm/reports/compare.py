@@ -31,6 +31,7 @@ from exoarm.optimization.objectives import (
     Objective,
     Variable,
     batch_objective,
+    evaluate_together,
     parse_objective,
 )
 from exoarm.progress import QUIET, Progress
@@ -98,16 +99,31 @@ def tune_all(models: dict[str, Model], objective: Objective, budget: int, seed: 
     """The ``methods`` (BCMO, CMA-ES) for every controller, in lockstep; per controller
     and method the best gains, their objective value and the evaluations spent. The
     simulations run here, or on ``client``'s Dask cluster."""
+    return tune_many([(models, objective)], budget, seed, workers, progress,
+                     f"tuning {where}".strip(), methods, client)[0]
+
+
+def tune_many(problems: Sequence[tuple[dict[str, Model], Objective]], budget: int, seed: int,
+              workers: int | None = None, progress: Progress = QUIET,
+              phase_name: str = "tuning", methods: Sequence[str] = METHODS,
+              client: Any = None) -> list[dict[str, dict[str, Any]]]:
+    """:func:`tune_all` for several comparisons (each its controllers' models and its
+    objective) at once: every tuning run of every comparison in lockstep, and the
+    points of one round simulated in one call
+    (:func:`exoarm.optimization.objectives.evaluate_together`), so that rows of
+    comparisons whose loops agree share lanes and small batches run side by side. Each
+    comparison's result is the one :func:`tune_all` gives it alone."""
+    if not methods or any(m not in METHODS for m in methods):
+        raise ValueError(f"methods: some of {METHODS}, got {methods!r}")
     generations = max(1, budget // NP - 1)
-    names = list(models)
-    variables = {c: tuned_variables(models[c]) for c in names}
-    objectives = {c: batch_objective(models[c], variables[c], objective, workers,
-                                     client=client)
-                  for c in names}
-    width = 1 + max(len(v) for v in variables.values())
+    names = [(i, c) for i, (models, _) in enumerate(problems) for c in models]
+    variables = [tuned_variables(problems[i][0][c]) for i, c in names]
+    objectives = [batch_objective(problems[i][0][c], v, problems[i][1], workers, client=client)
+                  for (i, c), v in zip(names, variables, strict=True)]
+    width = 1 + max(len(v) for v in variables)
 
     def tagged(k: int, f: Callable) -> Callable[[np.ndarray], np.ndarray]:
-        d = len(variables[names[k]])
+        d = len(variables[k])
 
         def call(X: np.ndarray) -> np.ndarray:
             X = np.atleast_2d(X)
@@ -118,34 +134,34 @@ def tune_all(models: dict[str, Model], objective: Objective, budget: int, seed: 
 
     def evaluate(rows: np.ndarray) -> np.ndarray:  # the pooled points of every job
         out = np.empty(len(rows))
-        for k, c in enumerate(names):
-            mine = rows[:, 0] == k
-            if mine.any():
-                out[mine] = objectives[c](rows[mine, 1:1 + len(variables[c])])
+        mine = [rows[:, 0] == k for k in range(len(names))]
+        asked = [k for k in range(len(names)) if mine[k].any()]
+        values = evaluate_together([(objectives[k], rows[mine[k], 1:1 + len(variables[k])])
+                                    for k in asked])
+        for k, v in zip(asked, values, strict=True):
+            out[mine[k]] = v
         return out
 
-    if not methods or any(m not in METHODS for m in methods):
-        raise ValueError(f"methods: some of {METHODS}, got {methods!r}")
     jobs = []
-    for k, c in enumerate(names):
-        box = [(v.low, v.high) for v in variables[c]]
+    for k in range(len(names)):
+        box = [(v.low, v.high) for v in variables[k]]
         if "BCMO" in methods:
             jobs.append(lambda f, k=k, box=box: run(
                 BCMO(box, np_=NP, generations=generations, seed=seed), tagged(k, f)))
         if "CMA-ES" in methods:
             jobs.append(lambda f, k=k, box=box: baselines.cma_es(
                 tagged(k, f), box, NP * (generations + 1), seed))
-    with progress.phase(f"tuning {where}".strip(), len(jobs) * NP * (generations + 1),
+    with progress.phase(phase_name, len(jobs) * NP * (generations + 1),
                         "evaluations") as phase:
         results = run_together(jobs, evaluate, on_batch=phase.advance)
     used = [m for m in METHODS if m in methods]
-    out = {}
-    for k, c in enumerate(names):
+    out: list[dict[str, dict[str, Any]]] = [{} for _ in problems]
+    for k, (i, c) in enumerate(names):
         mine = results[len(used) * k:len(used) * (k + 1)]
-        out[c] = {m: {"gains": {v.path.split(".")[1]: float(x)
-                                for v, x in zip(variables[c], r.x, strict=True)},
-                      "objective": float(r.fun), "nfev": int(r.nfev)}
-                  for m, r in zip(used, mine, strict=True)}
+        out[i][c] = {m: {"gains": {v.path.split(".")[1]: float(x)
+                                   for v, x in zip(variables[k], r.x, strict=True)},
+                         "objective": float(r.fun), "nfev": int(r.nfev)}
+                     for m, r in zip(used, mine, strict=True)}
     return out
 
 
@@ -184,12 +200,47 @@ def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
     dict, dict of SimulationResult
         The comparison (JSON-ready) and each controller's final run.
     """
-    goal, base, models = prepare(model, controllers, scenario=scenario, tune=tune,
-                                 objective=objective, budget=budget, methods=methods)
+    return compare_many([(model, scenario)], controllers, tune=tune, objective=objective,
+                        budget=budget, seed=seed, workers=workers, methods=methods,
+                        progress=progress, where=[where], client=client)[0]
+
+
+def compare_many(cases: Sequence[tuple[Model, str | None]],
+                 controllers: Sequence[str] = LIBRARY, *, tune: bool = False,
+                 objective: str | None = None, budget: int = 550, seed: int = 0,
+                 workers: int | None = None, methods: Sequence[str] = METHODS,
+                 progress: Progress = QUIET, where: Sequence[str] | None = None,
+                 client: Any = None
+                 ) -> list[tuple[dict[str, Any], dict[str, SimulationResult]]]:
+    """:func:`compare` of several (model, scenario) cases with the same controllers and
+    tuning, their tunings together (:func:`tune_many`); each case's comparison is the
+    one :func:`compare` gives it alone, but its ``seconds["tuning"]`` is that of all
+    the cases' tuning (``seconds["tuned_together"]`` of them). ``where`` names each
+    case in the progress phases."""
+    where = list(where) if where is not None else [""] * len(cases)
+    prepared = [prepare(m, controllers, scenario=sc, tune=tune, objective=objective,
+                        budget=budget, methods=methods) for m, sc in cases]
     t0 = time.perf_counter()
-    tuning = (tune_all(models, goal, budget, seed, workers, progress, where, methods,
-                       client) if tune else {})
+    tunings: list[dict[str, Any]] = [{} for _ in cases]
+    if tune:
+        name = (f"tuning {where[0]}" if len(cases) == 1
+                else f"tuning {len(cases)} comparisons together")
+        tunings = tune_many([(models, goal) for goal, _, models in prepared], budget, seed,
+                            workers, progress, name.strip(), methods, client)
     t_tune = time.perf_counter() - t0
+    return [_final(model, goal, base, models, tuning, tune, budget, seed, progress, w,
+                   {"tuning": t_tune, "tuned_together": len(cases)})
+            for (model, _), (goal, base, models), tuning, w
+            in zip(cases, prepared, tunings, where, strict=True)]
+
+
+def _final(model: Model, goal: Objective, base: Model, models: dict[str, Model],
+           tuning: dict[str, Any], tune: bool, budget: int, seed: int, progress: Progress,
+           where: str, seconds: dict[str, float]
+           ) -> tuple[dict[str, Any], dict[str, SimulationResult]]:
+    """One comparison's final runs (each controller with its tuned or shipped gains)
+    and its JSON-ready entry."""
+    t0 = time.perf_counter()
     results: dict[str, SimulationResult] = {}
     entries: dict[str, Any] = {}
     with progress.phase(f"final runs {where}".strip(), len(models), "runs") as phase:
@@ -215,7 +266,8 @@ def compare(model: Model, controllers: Sequence[str] = LIBRARY, *,
              "tuned": tune, "budget": budget if tune else None, "seed": seed if tune else None,
              "rtol": model.solver.rtol, "atol": model.solver.atol,
              "controllers": entries, "ranking": ranking,
-             "seconds": {"tuning": t_tune, "total": time.perf_counter() - t0}}, results)
+             "seconds": {**seconds, "total": seconds["tuning"] + time.perf_counter() - t0}},
+            results)
 
 
 def prepare(model: Model, controllers: Sequence[str] = LIBRARY, *,

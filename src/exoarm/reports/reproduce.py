@@ -322,12 +322,15 @@ def run_comparison(model: str, study: str, workers: int | None = None,
                            "tolerance": OS.STUDY_TOL, "T": T, "seed": 0, "runs": {}}
     runs: dict[str, Any] = {}
     todo = [(rd, sc) for rd in READINGS if rd.key in keys for sc in COMPARE_SCENARIOS]
-    for k, (rd, sc) in enumerate(todo, 1):
-        overrides = {**rd.overrides, **OS.STUDY_TOL, **({"scenario.T": T} if T is not None else {})}
-        result, final = C.compare(load_model(model, overrides), C.LIBRARY, scenario=sc,
-                                  tune=True, budget=budget, seed=0, workers=workers,
-                                  methods=methods, progress=progress, client=client,
-                                  where=f"{k}/{len(todo)} ({rd.key}, {sc})")
+    cases = [(load_model(model, {**rd.overrides, **OS.STUDY_TOL,
+                                 **({"scenario.T": T} if T is not None else {})}), sc)
+             for rd, sc in todo]
+    # every reading and scenario tuned together: their rounds' batches pool
+    done = C.compare_many(cases, C.LIBRARY, tune=True, budget=budget, seed=0, workers=workers,
+                          methods=methods, progress=progress, client=client,
+                          where=[f"{k}/{len(todo)} ({rd.key}, {sc})"
+                                 for k, (rd, sc) in enumerate(todo, 1)])
+    for (rd, sc), (result, final) in zip(todo, done, strict=True):
         out["runs"][f"{rd.key}/{sc}"] = {"reading": rd.key, "label": rd.label, **result}
         if rd.key == "printed":
             runs[sc] = final
