@@ -5,7 +5,7 @@
 Runs one reading of ``exoarm reproduce --study full`` (``printed`` by default; the grid
 100 x 100 unless GRID says otherwise): the grid, then BCMO, differential evolution,
 CMA-ES and random search with 20 seeds each in lockstep, as the study does. Each call of
-``simulate_batch`` is timed (the phases on stderr as ``exoarm reproduce`` shows them),
+``simulate_batches`` is timed (the phases on stderr as ``exoarm reproduce`` shows them),
 and the table gives, by batch size, the batches, their runs, their time and the
 evaluations of the right-hand side per second. Equal rates for small and large batches
 mean that the lanes' throughput, not the batches' tails, bounds the study.
@@ -33,15 +33,16 @@ def main() -> None:
     size = dataclasses.replace(study.FULL, grid=int(sys.argv[2]) if len(sys.argv) > 2 else 100)
     reading = next(r for r in READINGS if r.key == key)
     log: list[tuple[int, float, int]] = []
-    batch = simulation.simulate_batch
+    batches = simulation.simulate_batches
 
-    def timed(model, rows, **kw):
+    def timed(todo, **kw):
         t = time.perf_counter()
-        b = batch(model, rows, **kw)
-        log.append((len(rows), time.perf_counter() - t, int(np.sum(b.nfev))))
-        return b
+        out = batches(todo, **kw)
+        log.append((sum(len(rows) for _, rows in todo), time.perf_counter() - t,
+                    sum(int(np.sum(b.nfev)) for b in out)))
+        return out
 
-    simulation.simulate_batch = timed  # batch_objective imports it when it is built
+    simulation.simulate_batches = timed  # the batch objective imports it at each call
     model = load_model("paper2023", {**reading.overrides, **study.STUDY_TOL})
     res = study.study_reading(model, size, None, progress=Progress(), where=key)
     print(f"reading {key}, grid {size.grid} x {size.grid}: grid {res['seconds']['grid']:.1f} s, "
