@@ -4,23 +4,33 @@
 
 READINGS and SCENARIOS are comma-separated (default ``printed,inplane`` and ``step``;
 the full study's are the four readings and ``step,minimum-jerk``), ROUNDS the number of
-alternating rounds (default 2). Each round tunes the six controllers of the library
-under each (reading, scenario) as ``exoarm reproduce --study full`` does (BCMO and CMA-ES,
-550 evaluations each, RelTol = AbsTol = 1e-8): first one comparison after another
-(``compare``), then all together (``compare_many``), in this process. It prints each
-time, their ratio, and whether both gave the same tuned gains, objectives and rankings.
-About 100 s a round with the defaults on the 2-core AVX-512 machine.
+rounds (default 2). Each round tunes the six controllers of the library under each
+(reading, scenario) as ``exoarm reproduce --study full`` does (BCMO and CMA-ES, 550
+evaluations each, RelTol = AbsTol = 1e-8): one comparison after another (``compare``)
+and all together (``compare_many``), in this process, in turn (one after another first
+in odd rounds, together first in even ones). It prints both times, their ratio, and
+whether both gave the same comparisons (all but their times); then the calls of
+``simulate_batches`` of the last round together, by size: the calls, their runs, their
+time and the thread-nanoseconds an evaluation of the right-hand side. About 100 s a
+round with the defaults on the 2-core AVX-512 machine.
 """
 
 from __future__ import annotations
 
+import json
 import sys
 import time
 
+import numba
+
+from _calls import by_size, timed_calls
 from exoarm.model.load import load_model
 from exoarm.reports import compare as C
 from exoarm.reports import optimization_study as OS
 from exoarm.reports.reproduce import READINGS
+from exoarm.resources import cores
+
+SIZES = ((0, 50), (50, 150), (150, 400), (400, 10**9))
 
 
 def _fail(text: str) -> None:
@@ -56,21 +66,32 @@ def main() -> None:
         return [r for r, _ in C.compare_many(cases, C.LIBRARY, tune=True, budget=550,
                                              seed=0)]
 
-    def what(results: list) -> list:
-        return [({c: {k: v for k, v in e.items() if k != "metrics"}
-                  for c, e in r["controllers"].items()}, r["ranking"]) for r in results]
+    def what(results: list) -> str:  # everything but the times (as JSON: nan == nan)
+        return json.dumps([{k: v for k, v in r.items() if k != "seconds"} for r in results],
+                          sort_keys=True)
 
     print(f"{len(cases)} comparisons ({', '.join(keys)} x {', '.join(scenarios)}), "
-          f"6 controllers, BCMO and CMA-ES, 550 evaluations each, 1e-8")
+          f"{len(C.LIBRARY)} controllers, BCMO and CMA-ES, 550 evaluations each, 1e-8")
+    threads = max(1, min(cores(), numba.config.NUMBA_NUM_THREADS))
+    log: list[tuple[int, float, int]] = []
     for k in range(1, rounds + 1):
-        t0 = time.perf_counter()
-        a = alone()
-        t1 = time.perf_counter()
-        b = together()
-        t2 = time.perf_counter()
-        same = what(a) == what(b)
-        print(f"round {k}: one after another {t1 - t0:.1f} s, together {t2 - t1:.1f} s "
-              f"({(t2 - t1) / (t1 - t0):.2f} x); the same results: {same}")
+        times = {}
+        # the order alternates, so that neither always comes first after a change of speed
+        for name in (("alone", "together") if k % 2 else ("together", "alone")):
+            t0 = time.perf_counter()
+            if name == "alone":
+                a = alone()
+            else:
+                with timed_calls() as log:
+                    b = together()
+            times[name] = time.perf_counter() - t0
+        print(f"round {k}: one after another {times['alone']:.1f} s, together "
+              f"{times['together']:.1f} s ({times['together'] / times['alone']:.2f} x); "
+              f"the same results: {what(a) == what(b)}")
+    for lo, hi, calls, n, t, e in by_size(log, SIZES):
+        band = f"{lo} to {hi - 1}" if hi < 10**9 else f"{lo} and more"
+        print(f"together (round {rounds}), calls of {band} runs: {calls} calls, {n} runs, "
+              f"{t:.1f} s, {threads * 1e9 * t / e:.0f} thread-ns an evaluation")
 
 
 if __name__ == "__main__":

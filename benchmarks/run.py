@@ -13,7 +13,7 @@ Times, on the paper's case (20 s, H1 = 101, H2 = 343, rtol = atol = 1e-6 for bot
     t_eval on the 1 kHz grid), each run of it between runs of (a), so that the ratio
     (c)/(a) sees the machine's drift in both;
 (d) the paper's optimization: BCMO, NP = 50, MaxGen = 10 (550 evaluations) over
-    H1, H2 in [1, 500], objective RMS(e_F4), batches through ``simulate_batch``; a
+    H1, H2 in [1, 500], objective RMS(e_F4), batches through ``simulate_batches``; a
     point BCMO visits again (it clips to the box, so corners recur) is not simulated
     again; also at rtol = atol = 1e-7 and 1e-8, since 1e-6 is not converged everywhere in
     the box (``python -m exoarm.reports.tolerance``); each run of it right after a run

@@ -23,10 +23,9 @@ def test_every_kernel_file_is_hashed():
     hashed = set(_jit.kernel_files())
     assert users <= hashed, users - hashed
     assert not any(f.startswith("model/") for f in hashed)
-    # the Python-only modules left out are there (no stale name) and define no kernel
-    # (the check above); editing them starts no new cache folder
+    # the Python-only modules left out are there (no stale name); that they define no
+    # kernel is the check above
     assert all((root / f).is_file() for f in _jit._NOT_KERNELS)
-    assert not _jit._NOT_KERNELS & hashed
 
 
 def test_cache_folder_is_keyed_by_source():

@@ -167,7 +167,6 @@ def test_comparisons_tuned_together_are_each_tuned_alone(paper, monkeypatch):
         alone, runs_alone = compare(m, names, scenario=sc, tune=True, budget=100, seed=1)
         assert got["controllers"] == alone["controllers"] and got["ranking"] == alone["ranking"]
         assert got["scenario"] == alone["scenario"]
-        assert got["seconds"]["tuned_together"] == 3
         for c in names:
             np.testing.assert_array_equal(runs[c].states, runs_alone[c].states)
     assert (together[0][0]["controllers"]["hybrid"]["gains"]

@@ -305,8 +305,9 @@ def test_progress_changes_no_number_and_a_short_run_says_nothing(paper):
 
 def test_batches_run_together_give_each_batch_alone(paper, monkeypatch):
     # two readings that differ only in a cuff's axis share one group of lanes; another
-    # law is a group of its own, and the two groups run side by side, a thread each:
-    # every number is that of each batch given to simulate_batch alone
+    # law is a group of its own, with the rows of another batch that name that law, and
+    # the two groups run side by side, a thread each: every number is that of each batch
+    # given to simulate_batch alone
     from exoarm.simulation import simulate as S
 
     base = paper.with_overrides({"scenario.T": 0.3})
@@ -315,7 +316,9 @@ def test_batches_run_together_give_each_batch_alone(paper, monkeypatch):
     gains = [{"controller.H1": 20.0 + 90.0 * k, "controller.H2": 450.0 - 80.0 * k}
              for k in range(3)]
     batches = [(base, gains), (inplane, gains),
-               (pd, [{"controller.Kp": 5.0 + 10.0 * k} for k in range(6)])]
+               (pd, [{"controller.Kp": 5.0 + 10.0 * k} for k in range(4)]),
+               (base, [{"controller.type": "pd-gravity", "controller.Kp": 50.0},
+                       {"controller.type": "pd-gravity", "controller.Kd": 9.0}])]
     groups = []
     real = S._side_by_side
     monkeypatch.setattr(S, "_side_by_side",
@@ -323,7 +326,7 @@ def test_batches_run_together_give_each_batch_alone(paper, monkeypatch):
     seen = []
     together = exoarm.simulate_batches(batches, workers=2, progress=seen.append)
     assert groups == [2]  # 6 rows of the hybrid law (two readings) and 6 of pd-gravity
-    assert seen[-1] == 12
+    assert seen == sorted(seen) and max(seen) == 12  # counted over both groups
     monkeypatch.undo()
     for (model, rows), got in zip(batches, together, strict=True):
         alone = exoarm.simulate_batch(model, rows, workers=2)
@@ -335,5 +338,7 @@ def test_batches_run_together_give_each_batch_alone(paper, monkeypatch):
     # the cuff's axis matters: the same gains give other forces under the other reading
     assert not np.array_equal(together[0].rms_eF, together[1].rms_eF)
     assert exoarm.simulate_batches([]) == []
-    with pytest.raises(ValueError, match="a batch has no runs"):
-        exoarm.simulate_batches([(base, [])])
+    with pytest.raises(ValueError, match="simulate_batches: batch 1 has no runs"):
+        exoarm.simulate_batches([(base, gains), (base, [])])
+    with pytest.raises(ValueError, match="metrics must be"):
+        exoarm.simulate_batches([], metrics="some")

@@ -199,8 +199,9 @@ def parse_variables(text: str, model: Model | None = None) -> tuple[Variable, ..
 def batch_objective(model: Model, variables: Sequence[Variable], objective: Objective,
                     workers: int | None = None, *, client: Any = None) -> BatchObjective:
     """(k, d) points of the variables -> the objective of each (+inf for a failed run),
-    through :func:`exoarm.simulate_batch` (all cores, or ``client``'s Dask cluster); a
-    call's ``progress=`` receives the runs it has finished so far.
+    through :func:`exoarm.simulate_batches` (all cores), or :func:`exoarm.simulate_batch`
+    on ``client``'s Dask cluster; a call's ``progress=`` receives the runs it has
+    finished so far.
 
     A simulation is a deterministic function of its point, so a point met before is
     answered from memory and each new point is simulated once (BCMO clips its moves to
@@ -279,8 +280,22 @@ def evaluate_together(requests: Sequence[tuple[BatchObjective, np.ndarray]], *,
     :func:`exoarm.simulate_batches` (one per kind of metrics they need), so their rows
     share lanes where their loops agree, with the first objective's ``workers``; with a
     Dask ``client``, one batch per objective. The values are those each objective gives
-    alone. ``progress`` receives the runs finished so far.
+    alone.
+
+    Parameters
+    ----------
+    requests : sequence of (BatchObjective, numpy.ndarray)
+        Each objective (at most once) and its (k, d) points.
+    progress : callable, optional
+        Called with the runs finished so far, over all the objectives.
+
+    Returns
+    -------
+    list of numpy.ndarray
+        Per request, the (k,) values (+inf for a failed run).
     """
+    if len({id(obj) for obj, _ in requests}) != len(requests):
+        raise ValueError("evaluate_together: an objective is asked twice; join its points")
     plans = [obj._plan(pts) for obj, pts in requests]
     todo = [(obj, plan) for (obj, _), plan in zip(requests, plans, strict=True) if plan.new]
     parts = [[(o, p) for o, p in todo if o.client is None and o.objective.metrics == kind]

@@ -107,12 +107,27 @@ def tune_many(problems: Sequence[tuple[dict[str, Model], Objective]], budget: in
               workers: int | None = None, progress: Progress = QUIET,
               phase_name: str = "tuning", methods: Sequence[str] = METHODS,
               client: Any = None) -> list[dict[str, dict[str, Any]]]:
-    """:func:`tune_all` for several comparisons (each its controllers' models and its
-    objective) at once: every tuning run of every comparison in lockstep, and the
-    points of one round simulated in one call
-    (:func:`exoarm.optimization.objectives.evaluate_together`), so that rows of
-    comparisons whose loops agree share lanes and small batches run side by side. Each
-    comparison's result is the one :func:`tune_all` gives it alone."""
+    """:func:`tune_all` for several comparisons at once.
+
+    Every tuning run of every comparison goes in lockstep, and the points of one round
+    are simulated in one call (:func:`exoarm.optimization.objectives.evaluate_together`),
+    so that rows of comparisons whose loops agree share lanes and small batches run side
+    by side. Each comparison's result is the one :func:`tune_all` gives it alone.
+
+    Parameters
+    ----------
+    problems : sequence of (dict of Model, Objective)
+        Each comparison's models by controller type, and its objective.
+    budget, seed, workers, methods, client
+        As in :func:`tune_all`, for every comparison.
+    progress : Progress
+        Shows one phase, ``phase_name``, over the evaluations of all the tunings.
+
+    Returns
+    -------
+    list of dict
+        Per comparison, what :func:`tune_all` returns.
+    """
     if not methods or any(m not in METHODS for m in methods):
         raise ValueError(f"methods: some of {METHODS}, got {methods!r}")
     generations = max(1, budget // NP - 1)
@@ -212,14 +227,35 @@ def compare_many(cases: Sequence[tuple[Model, str | None]],
                  progress: Progress = QUIET, where: Sequence[str] | None = None,
                  client: Any = None
                  ) -> list[tuple[dict[str, Any], dict[str, SimulationResult]]]:
-    """:func:`compare` of several (model, scenario) cases with the same controllers and
-    tuning, their tunings together (:func:`tune_many`); each case's comparison is the
-    one :func:`compare` gives it alone, but its ``seconds["tuning"]`` is that of all
-    the cases' tuning (``seconds["tuned_together"]`` of them). ``where`` names each
-    case in the progress phases."""
+    """:func:`compare` of several cases with the same controllers and tuning, their
+    tunings together (:func:`tune_many`).
+
+    Parameters
+    ----------
+    cases : sequence of (Model, str or None)
+        Each a model and the scenario to make from its step (as ``scenario`` of
+        :func:`compare`).
+    controllers, tune, objective, budget, seed, workers, methods, progress, client
+        As in :func:`compare`, for every case.
+    where : sequence of str, optional
+        Each case's name in the progress phases of its final runs.
+
+    Returns
+    -------
+    list of (dict, dict of SimulationResult)
+        Per case, what :func:`compare` returns for it alone; but with ``tune`` its
+        ``seconds["tuning"]`` is that of all the cases' tuning, and
+        ``seconds["tuned_together"]`` says how many cases shared it.
+    """
+    if not cases:
+        raise ValueError("compare_many: no cases given")
     where = list(where) if where is not None else [""] * len(cases)
+    if len(where) != len(cases):
+        raise ValueError(f"compare_many: {len(where)} names in where for {len(cases)} cases")
     prepared = [prepare(m, controllers, scenario=sc, tune=tune, objective=objective,
                         budget=budget, methods=methods) for m, sc in cases]
+    # every case's final runs are kept until the last: checked together, before tuning
+    require_outputs([m for _, _, models in prepared for m in models.values()], signals=True)
     t0 = time.perf_counter()
     tunings: list[dict[str, Any]] = [{} for _ in cases]
     if tune:
@@ -228,8 +264,10 @@ def compare_many(cases: Sequence[tuple[Model, str | None]],
         tunings = tune_many([(models, goal) for goal, _, models in prepared], budget, seed,
                             workers, progress, name.strip(), methods, client)
     t_tune = time.perf_counter() - t0
+    seconds: dict[str, float] = ({"tuning": t_tune, "tuned_together": len(cases)} if tune
+                                 else {"tuning": t_tune})
     return [_final(model, goal, base, models, tuning, tune, budget, seed, progress, w,
-                   {"tuning": t_tune, "tuned_together": len(cases)})
+                   seconds)
             for (model, _), (goal, base, models), tuning, w
             in zip(cases, prepared, tunings, where, strict=True)]
 

@@ -9,7 +9,7 @@ For each reading of the paper (issue #2's report), at one tolerance:
   (under every reading in the full study, under the first in the short one);
 - whether BCMO lands at (101, 343), and whether (101, 343) is the grid optimum.
 
-Simulations run through :func:`exoarm.simulate_batch` (all cores); the seeds of a method
+Simulations run through :func:`exoarm.simulate_batches` (all cores); the seeds of a method
 run in lockstep (:func:`exoarm.optimization.lockstep.run_together`), so that their
 batches go together.
 """
@@ -70,7 +70,7 @@ STUDY_TOL = {"solver.rtol": 1e-8, "solver.atol": 1e-8}
 def objective_batch(model: Model, workers: int | None = None, *, client: Any = None
                     ) -> Callable[..., np.ndarray]:
     """(k, 2) gain pairs -> RMS(e_F4) (N) of each, +inf for a failed run; a call's
-    ``progress=`` receives the runs it has finished so far (see :func:`exoarm.simulate_batch`).
+    ``progress=`` receives the runs it has finished so far (see :func:`exoarm.simulate_batches`).
 
     Each distinct pair is simulated once
     (:func:`exoarm.optimization.objectives.batch_objective`): 59 of the 550 points of

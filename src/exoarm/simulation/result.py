@@ -280,7 +280,8 @@ class BatchResult:
     nfev : numpy.ndarray
         (runs,) right-hand-side evaluations.
     wall_time : float
-        Seconds for the whole batch in the compiled kernel.
+        Seconds for the whole batch in the compiled kernel (from
+        :func:`exoarm.simulate_batches`, for the whole call, shared by its batches).
     metrics : list of Metrics
         The full metrics of each run.
     lanes : bool
@@ -306,7 +307,8 @@ class BatchResult:
 
     @classmethod
     def concat(cls, parts: list[BatchResult]) -> BatchResult:
-        """The runs of several batches, in order, as one (wall times added)."""
+        """The runs of several batches, in order, as one (wall times added: batches of one
+        :func:`exoarm.simulate_batches` call share theirs)."""
         return cls(
             overrides=[r for p in parts for r in p.overrides],
             rms_eF=np.vstack([p.rms_eF for p in parts]),

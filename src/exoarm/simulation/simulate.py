@@ -272,15 +272,18 @@ def _metrics(acc: np.ndarray, p: np.ndarray, n: int, nc: int) -> Metrics:
                              theta0=p[L.THETA0:L.THETA0 + n])
 
 
-def _as_rows(overrides: Sequence[Mapping[str, Any]] | Mapping[str, Sequence[Any]]
-             ) -> list[dict[str, Any]]:
-    """The rows of a batch, refused before they are built if they would not fit."""
+Rows = Sequence[Mapping[str, Any]] | Mapping[str, Sequence[Any]]
+
+
+def _as_rows(overrides: Rows, who: str = "simulate_batch") -> list[dict[str, Any]]:
+    """The rows of a batch, refused before they are built if they would not fit
+    (``who`` begins the messages)."""
     if isinstance(overrides, Mapping):
         lengths = {len(v) for v in overrides.values()}
         if len(lengths) > 1:
-            raise ValueError("simulate_batch: every override column needs the same length")
+            raise ValueError(f"{who}: every override column needs the same length")
         count = lengths.pop() if lengths else 0
-        require_rows(count, "simulate_batch")
+        require_rows(count, who)
         keys = list(overrides)
         return [{k: _plain(overrides[k][i]) for k in keys} for i in range(count)]
     if not isinstance(overrides, Sequence):  # an iterator: taken only as far as fits
@@ -291,10 +294,10 @@ def _as_rows(overrides: Sequence[Mapping[str, Any]] | Mapping[str, Sequence[Any]
             room = max(ROWS_UNASKED, int(have // (2 * BYTES_PER_ROW)))
             first += itertools.islice(overrides, room - ROWS_UNASKED)
             if next(overrides, None) is not None:
-                raise ModelError(f"simulate_batch: more than {room:,} runs would need more "
+                raise ModelError(f"{who}: more than {room:,} runs would need more "
                                  f"than half of the {size_text(have)} of memory available")
         overrides = first
-    require_rows(len(overrides), "simulate_batch")
+    require_rows(len(overrides), who)
     return [{k: _plain(v) for k, v in row.items()} for row in overrides]
 
 
@@ -305,8 +308,7 @@ def _plain(v: Any) -> Any:
     return v.item() if isinstance(v, np.generic) else v
 
 
-def simulate_batch(model: Model,
-                   overrides: Sequence[Mapping[str, Any]] | Mapping[str, Sequence[Any]], *,
+def simulate_batch(model: Model, overrides: Rows, *,
                    workers: int | None = None, lanes: bool = True,
                    metrics: str = "all", client: Any = None,
                    progress: Callable[[int], None] | None = None) -> BatchResult:
@@ -358,8 +360,8 @@ def simulate_batch(model: Model,
     return _run_batches([(model, rows)], workers, lanes, metrics, progress)[0]
 
 
-def simulate_batches(batches: Sequence[tuple[Model, Sequence[Mapping[str, Any]]]], *,
-                     workers: int | None = None, lanes: bool = True, metrics: str = "all",
+def simulate_batches(batches: Sequence[tuple[Model, Rows]], *, workers: int | None = None,
+                     lanes: bool = True, metrics: str = "all",
                      progress: Callable[[int], None] | None = None) -> list[BatchResult]:
     """Several batches, each a base model and its override rows, run as one.
 
@@ -369,7 +371,9 @@ def simulate_batches(batches: Sequence[tuple[Model, Sequence[Mapping[str, Any]]]
     thread's share of the rows, the groups run side by side, one thread each, largest
     first; otherwise one after another on every thread, as in :func:`simulate_batch`.
     Either way each run's numbers are bit for bit those of :func:`simulate`, and so
-    those of each batch given to :func:`simulate_batch` alone.
+    those of each batch given to :func:`simulate_batch` alone (only ``lanes`` of a
+    result may differ: a group of a few rows on one thread takes lanes where it would
+    go one run per thread on several).
 
     Parameters
     ----------
@@ -385,12 +389,21 @@ def simulate_batches(batches: Sequence[tuple[Model, Sequence[Mapping[str, Any]]]
     -------
     list of BatchResult
         One per batch, in order; each one's ``wall_time`` is the whole call's.
+
+    Raises
+    ------
+    ValueError
+        A batch has no rows, override columns of unequal lengths, or runs with other
+        joints or cuffs than its first; ``metrics`` is not ``"all"`` or ``"forces"``.
+    ModelError
+        The rows would not fit in memory, or a row is not a valid override.
     """
+    _metrics_flag(metrics)
     todo = []
-    for model, overrides in batches:
-        rows = _as_rows(overrides)
+    for k, (model, overrides) in enumerate(batches):
+        rows = _as_rows(overrides, f"simulate_batches, batch {k}")
         if not rows:
-            raise ValueError("simulate_batches: a batch has no runs")
+            raise ValueError(f"simulate_batches: batch {k} has no runs")
         todo.append((model, rows))
     require_rows(sum(len(rows) for _, rows in todo), "simulate_batches")
     return _run_batches(todo, workers, lanes, metrics, progress) if todo else []
@@ -401,24 +414,24 @@ def _run_batches(batches: list[tuple[Model, list[dict[str, Any]]]], workers: int
                  ) -> list[BatchResult]:
     """:func:`simulate_batches` of rows already checked, here."""
     flag = _metrics_flag(metrics)
-    packed = []
-    for model, rows in batches:
-        Pb = pack_batch(model, rows)
-        Pb[:, L.ALL_METRICS] = flag
-        if len({(int(r[L.N_JOINTS]), int(r[L.N_CUFFS])) for r in Pb}) != 1:
-            raise ValueError("simulate_batch: every run must have the same joints and cuffs")
-        packed.append(Pb)
-    starts = np.cumsum([0] + [len(Pb) for Pb in packed])
-    P = np.concatenate(packed)
-    B = len(P)
+    starts = np.cumsum([0] + [len(rows) for _, rows in batches])
+    B = int(starts[-1])
+    P = np.empty((B, L.SIZE))  # each batch packed into its slice: one copy of the rows
+    for k, ((model, rows), lo, hi) in enumerate(zip(batches, starts[:-1], starts[1:],
+                                                   strict=True)):
+        P[lo:hi] = pack_batch(model, rows)
+        if len({(int(r[L.N_JOINTS]), int(r[L.N_CUFFS])) for r in P[lo:hi]}) != 1:
+            where = f"simulate_batches, batch {k}" if len(batches) > 1 else "simulate_batch"
+            raise ValueError(f"{where}: every run must have the same joints and cuffs")
+    P[:, L.ALL_METRICS] = flag
     acc = np.zeros((B, L.ACC_SIZE))
     cnt = np.zeros((B, L.CNT_SIZE), dtype=np.int64)
     info = np.zeros((B, 2))
     status = np.full(B, -1, dtype=np.int64)
     threads = max(1, min(workers or cores(), numba.config.NUMBA_NUM_THREADS))
     keyed: dict[tuple, tuple[Model, int, list[list[int]]]] = {}
-    for (model, rows), Pb, first in zip(batches, packed, starts, strict=False):
-        for key, (m, b, idx) in _groups(model, rows, Pb).items():
+    for (model, rows), first in zip(batches, starts, strict=False):
+        for key, (m, b, idx) in _groups(model, rows, P[first:first + len(rows)]).items():
             if key not in keyed:
                 keyed[key] = (m, int(first) + b, [])
             keyed[key][2].append([int(first) + i for i in idx])
@@ -471,9 +484,8 @@ def _side_by_side(jobs: list[tuple], threads: int) -> None:
     ``threads``, the largest groups first."""
     order = sorted(range(len(jobs)), key=lambda k: -jobs[k][3].shape[0])
     with ThreadPoolExecutor(max_workers=min(threads, len(jobs))) as pool:
-        futures = [pool.submit(driver.batch, jobs[k], 1) for k in order]
         try:
-            for f in futures:
+            for f in [pool.submit(driver.batch, jobs[k], 1) for k in order]:
                 f.result()
         except BaseException:  # Ctrl-C: each group ends with the rows its lanes hold
             for args in jobs:
