@@ -92,41 +92,39 @@ def tuned_variables(model: Model) -> tuple[Variable, ...]:
     return out
 
 
-def tune_all(models: dict[str, Model], objective: Objective, budget: int, seed: int,
-             workers: int | None = None, progress: Progress = QUIET, where: str = "",
-             methods: Sequence[str] = METHODS, client: Any = None
-             ) -> dict[str, dict[str, Any]]:
-    """The ``methods`` (BCMO, CMA-ES) for every controller, in lockstep; per controller
-    and method the best gains, their objective value and the evaluations spent. The
-    simulations run here, or on ``client``'s Dask cluster."""
-    return tune_many([(models, objective)], budget, seed, workers, progress,
-                     f"tuning {where}".strip(), methods, client)[0]
-
-
 def tune_many(problems: Sequence[tuple[dict[str, Model], Objective]], budget: int, seed: int,
               workers: int | None = None, progress: Progress = QUIET,
               phase_name: str = "tuning", methods: Sequence[str] = METHODS,
               client: Any = None) -> list[dict[str, dict[str, Any]]]:
-    """:func:`tune_all` for several comparisons at once.
+    """The ``methods`` (BCMO, CMA-ES) for every controller of several comparisons.
 
     Every tuning run of every comparison goes in lockstep, and the points of one round
     are simulated in one call (:func:`exoarm.optimization.objectives.evaluate_together`),
     so that rows of comparisons whose loops agree share lanes and small batches run side
-    by side. Each comparison's result is the one :func:`tune_all` gives it alone.
+    by side. Each comparison's result is the one it gets tuned alone.
 
     Parameters
     ----------
     problems : sequence of (dict of Model, Objective)
         Each comparison's models by controller type, and its objective.
-    budget, seed, workers, methods, client
-        As in :func:`tune_all`, for every comparison.
+    budget : int
+        Evaluations per tuning run (BCMO: NP 50, ``budget / 50 - 1`` generations).
+    seed : int
+        Seed of both optimizers.
+    workers : int, optional
+        Threads of the simulations; default all cores.
     progress : Progress
         Shows one phase, ``phase_name``, over the evaluations of all the tunings.
+    methods : sequence of str
+        Which of :data:`METHODS` tune.
+    client : dask.distributed.Client, optional
+        Run the simulations on this Dask cluster (the same numbers, bit for bit).
 
     Returns
     -------
     list of dict
-        Per comparison, what :func:`tune_all` returns.
+        Per comparison, per controller and method: the best gains, their objective value
+        and the evaluations spent.
     """
     if not methods or any(m not in METHODS for m in methods):
         raise ValueError(f"methods: some of {METHODS}, got {methods!r}")
