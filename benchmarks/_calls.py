@@ -35,11 +35,12 @@ def timed_calls() -> Iterator[list[tuple[int, float, int]]]:
 
 
 def by_size(log: list[tuple[int, float, int]], sizes: tuple[tuple[int, int], ...]
-            ) -> Iterator[tuple[int, int, int, float, int]]:
-    """Per band [lo, hi) of sizes with calls in it: lo, hi, the calls, their runs,
-    seconds and evaluations."""
+            ) -> Iterator[tuple[str, int, int, float, int]]:
+    """Per band [lo, hi) of sizes with calls in it: its label ("50 to 149", or "400 and
+    more" for the last, open band), the calls, their runs, seconds and evaluations."""
     for lo, hi in sizes:
         sel = [r for r in log if lo <= r[0] < hi]
         if sel:
-            yield lo, hi, len(sel), sum(r[0] for r in sel), sum(r[1] for r in sel), \
+            band = f"{lo} to {hi - 1}" if hi < 10**9 else f"{lo} and more"
+            yield band, len(sel), sum(r[0] for r in sel), sum(r[1] for r in sel), \
                 sum(r[2] for r in sel)

@@ -88,8 +88,7 @@ def main() -> None:
         print(f"round {k}: one after another {times['alone']:.1f} s, together "
               f"{times['together']:.1f} s ({times['together'] / times['alone']:.2f} x); "
               f"the same results: {what(a) == what(b)}")
-    for lo, hi, calls, n, t, e in by_size(log, SIZES):
-        band = f"{lo} to {hi - 1}" if hi < 10**9 else f"{lo} and more"
+    for band, calls, n, t, e in by_size(log, SIZES):
         print(f"together (round {rounds}), calls of {band} runs: {calls} calls, {n} runs, "
               f"{t:.1f} s, {threads * 1e9 * t / e:.0f} thread-ns an evaluation")
 

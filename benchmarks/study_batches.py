@@ -37,8 +37,7 @@ def main() -> None:
     runs, seconds, evals = log[0]
     print(f"grid: 1 batch, {runs} runs, {seconds:.1f} s, {evals / seconds / 1e6:.1f} million "
           f"evaluations/s, {evals / runs:,.0f} evaluations a run")
-    for lo, hi, calls, n, t, e in by_size(log[1:], SIZES):
-        band = f"{lo} to {hi - 1}" if hi < 10**9 else f"{lo} and more"
+    for band, calls, n, t, e in by_size(log[1:], SIZES):
         print(f"optimizers, batches of {band} runs: {calls} batches, {n} runs, {t:.1f} s, "
               f"{e / t / 1e6:.1f} million evaluations/s, {e / n:,.0f} evaluations a run")
 

@@ -357,7 +357,8 @@ def simulate_batch(model: Model, overrides: Rows, *,
         from exoarm.simulation.cluster import run_batch
 
         return run_batch(client, model, rows, metrics, progress)
-    return _run_batches([(model, rows)], workers, lanes, metrics, progress)[0]
+    return _run_batches([(model, rows)], ["simulate_batch"], workers, lanes, metrics,
+                        progress)[0]
 
 
 def simulate_batches(batches: Sequence[tuple[Model, Rows]], *, workers: int | None = None,
@@ -399,30 +400,30 @@ def simulate_batches(batches: Sequence[tuple[Model, Rows]], *, workers: int | No
         The rows would not fit in memory, or a row is not a valid override.
     """
     _metrics_flag(metrics)
-    todo = []
-    for k, (model, overrides) in enumerate(batches):
-        rows = _as_rows(overrides, f"simulate_batches, batch {k}")
+    todo, names = [], [f"simulate_batches, batch {k}" for k in range(len(batches))]
+    for k, ((model, overrides), name) in enumerate(zip(batches, names, strict=True)):
+        rows = _as_rows(overrides, name)
         if not rows:
             raise ValueError(f"simulate_batches: batch {k} has no runs")
         todo.append((model, rows))
     require_rows(sum(len(rows) for _, rows in todo), "simulate_batches")
-    return _run_batches(todo, workers, lanes, metrics, progress) if todo else []
+    return _run_batches(todo, names, workers, lanes, metrics, progress) if todo else []
 
 
-def _run_batches(batches: list[tuple[Model, list[dict[str, Any]]]], workers: int | None,
-                 lanes: bool, metrics: str, progress: Callable[[int], None] | None
-                 ) -> list[BatchResult]:
-    """:func:`simulate_batches` of rows already checked, here."""
+def _run_batches(batches: list[tuple[Model, list[dict[str, Any]]]], names: list[str],
+                 workers: int | None, lanes: bool, metrics: str,
+                 progress: Callable[[int], None] | None) -> list[BatchResult]:
+    """:func:`simulate_batches` of rows already checked, here (``names`` begin each
+    batch's messages)."""
     flag = _metrics_flag(metrics)
     starts = np.cumsum([0] + [len(rows) for _, rows in batches])
     B = int(starts[-1])
     P = np.empty((B, L.SIZE))  # each batch packed into its slice: one copy of the rows
-    for k, ((model, rows), lo, hi) in enumerate(zip(batches, starts[:-1], starts[1:],
-                                                   strict=True)):
+    for (model, rows), name, lo, hi in zip(batches, names, starts[:-1], starts[1:],
+                                           strict=True):
         P[lo:hi] = pack_batch(model, rows)
         if len({(int(r[L.N_JOINTS]), int(r[L.N_CUFFS])) for r in P[lo:hi]}) != 1:
-            where = f"simulate_batches, batch {k}" if len(batches) > 1 else "simulate_batch"
-            raise ValueError(f"{where}: every run must have the same joints and cuffs")
+            raise ValueError(f"{name}: every run must have the same joints and cuffs")
     P[:, L.ALL_METRICS] = flag
     acc = np.zeros((B, L.ACC_SIZE))
     cnt = np.zeros((B, L.CNT_SIZE), dtype=np.int64)
@@ -468,15 +469,15 @@ def _run_batches(batches: list[tuple[Model, list[dict[str, Any]]]], workers: int
         acc[idx], cnt[idx], info[idx], status[idx] = out
     if progress is not None:
         progress(B)
-    owner = np.zeros(B, dtype=bool)
-    results = []
-    for (model, rows), lo, hi in zip(batches, starts[:-1], starts[1:], strict=True):
-        owner[:] = False
-        owner[lo:hi] = True
-        in_lanes = all(args[1] is VECTOR for idx, args, _ in jobs if owner[idx].any())
-        results.append(_batch_result(model, rows, P[lo:hi], acc[lo:hi], cnt[lo:hi],
-                                     info[lo:hi], status[lo:hi], wall, in_lanes))
-    return results
+    # a batch went in lanes if every group holding rows of it did
+    batch_of = np.repeat(np.arange(len(batches)), np.diff(starts))
+    in_lanes = np.ones(len(batches), dtype=bool)
+    for idx, args, _ in jobs:
+        in_lanes[batch_of[idx]] &= args[1] is VECTOR
+    return [_batch_result(model, rows, P[lo:hi], acc[lo:hi], cnt[lo:hi], info[lo:hi],
+                          status[lo:hi], wall, bool(k))
+            for (model, rows), lo, hi, k in zip(batches, starts[:-1], starts[1:], in_lanes,
+                                                strict=True)]
 
 
 def _side_by_side(jobs: list[tuple], threads: int) -> None:
